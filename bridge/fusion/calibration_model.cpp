@@ -19,13 +19,33 @@ Vec3d apply_mag(const CalibrationModel& c, const Vec3d& m) {
   return out;
 }
 
-Vec3d apply_acc(const CalibrationModel& c, const Vec3d& a) {
-  return {c.acc_scale[0] * (a[0] - c.acc_bias_m_s2[0]), c.acc_scale[1] * (a[1] - c.acc_bias_m_s2[1]),
-          c.acc_scale[2] * (a[2] - c.acc_bias_m_s2[2])};
+namespace {
+
+double temperature_offset(const CalibrationModel& c, double temperature_c) {
+  return std::isfinite(temperature_c) ? temperature_c - c.reference_temperature_c : 0.0;
 }
 
-Vec3d apply_gyro(const CalibrationModel& c, const Vec3d& g) {
-  return {g[0] - c.gyro_bias_rad_s[0], g[1] - c.gyro_bias_rad_s[1], g[2] - c.gyro_bias_rad_s[2]};
+Vec3d times(const Mat3d& m, const Vec3d& v) {
+  Vec3d out{};
+  for (int r = 0; r < 3; ++r) out[r] = m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2];
+  return out;
+}
+
+}  // namespace
+
+Vec3d apply_acc(const CalibrationModel& c, const Vec3d& a, double temperature_c) {
+  const double dt = temperature_offset(c, temperature_c);
+  Vec3d s{};
+  for (int i = 0; i < 3; ++i)
+    s[i] = c.acc_scale[i] * (a[i] - c.acc_bias_m_s2[i] - c.acc_bias_tempco_m_s2_per_c[i] * dt);
+  return times(c.acc_misalignment, s);
+}
+
+Vec3d apply_gyro(const CalibrationModel& c, const Vec3d& g, double temperature_c) {
+  const double dt = temperature_offset(c, temperature_c);
+  Vec3d d{};
+  for (int i = 0; i < 3; ++i) d[i] = g[i] - c.gyro_bias_rad_s[i] - c.gyro_bias_tempco_rad_s_per_c[i] * dt;
+  return times(c.gyro_matrix, d);
 }
 
 std::vector<std::string> sanity_problems(const CalibrationModel& c) {
@@ -64,6 +84,36 @@ std::vector<std::string> sanity_problems(const CalibrationModel& c) {
   } else if (Eigen::AngleAxisd(r).angle() > 0.35) {
     why.emplace_back("magnetometer-to-IMU alignment beyond 20 degrees: implausible for one board");
   }
+  auto finite_m = [&](const Mat3d& m) { return finite3(m[0]) && finite3(m[1]) && finite3(m[2]); };
+  if (!finite_m(c.acc_misalignment) || !finite_m(c.gyro_matrix) || !finite3(c.acc_bias_tempco_m_s2_per_c) ||
+      !finite3(c.gyro_bias_tempco_rad_s_per_c) || !std::isfinite(c.reference_temperature_c)) {
+    why.emplace_back("non-finite value in the calibration");
+    return why;
+  }
+  // Near identity: a few percent of scale and a few degrees of axis error are real boards; more is a
+  // failed fit or a mirrored axis.
+  auto near_identity = [](const Mat3d& m, double tolerance) {
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k)
+        if (std::abs(m[r][k] - (r == k ? 1.0 : 0.0)) > tolerance) return false;
+    return true;
+  };
+  if (!near_identity(c.acc_misalignment, 0.1)) why.emplace_back("accelerometer misalignment matrix beyond 0.1 of identity");
+  if (!near_identity(c.gyro_matrix, 0.2)) why.emplace_back("gyroscope scale/misalignment matrix beyond 0.2 of identity");
+  for (double k : c.acc_bias_tempco_m_s2_per_c) {
+    if (std::abs(k) > 0.05) {  // 5 mg/°C: ten times any MEMS accelerometer's zero-g drift
+      why.emplace_back("accelerometer bias tempco beyond 0.05 m/s^2/C");
+      break;
+    }
+  }
+  for (double k : c.gyro_bias_tempco_rad_s_per_c) {
+    if (std::abs(k) > 0.01) {  // 0.57 °/s/°C: ten times the QMI8658C's ±0.05 dps/°C
+      why.emplace_back("gyroscope bias tempco beyond 0.01 rad/s/C");
+      break;
+    }
+  }
+  if (c.reference_temperature_c < -60 || c.reference_temperature_c > 125)
+    why.emplace_back("reference temperature outside -60..125 C");
   for (double k : c.acc_scale) {
     if (k < 0.8 || k > 1.25) {
       why.emplace_back("accelerometer scale outside 0.8..1.25");

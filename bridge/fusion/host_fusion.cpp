@@ -96,7 +96,8 @@ void HostFusion::feed_mag(std::uint64_t time_us, const Vec3d& mag_ut, bool valid
   m.pending_mag.valid = valid;
 }
 
-void HostFusion::feed_imu(std::uint64_t time_us, const Vec3d& acc_m_s2, const Vec3d& gyro_rad_s, bool valid) {
+void HostFusion::feed_imu(std::uint64_t time_us, const Vec3d& acc_m_s2, const Vec3d& gyro_rad_s, bool valid,
+                          double temperature_c) {
   Impl& m = *impl_;
   if (!finite3(acc_m_s2) || !finite3(gyro_rad_s) || (m.have_imu && time_us < m.last_imu_us)) {
     ++m.counters.rejected_samples;
@@ -106,8 +107,8 @@ void HostFusion::feed_imu(std::uint64_t time_us, const Vec3d& acc_m_s2, const Ve
   m.have_imu = true;
   m.last_imu_us = time_us;
   core::EstimatorInput<double> in{};
-  in.gyro_rad_s = {time_us, cv(apply_gyro(m.settings.calibration, gyro_rad_s)), valid};
-  in.acc_m_s2 = {time_us, cv(apply_acc(m.settings.calibration, acc_m_s2)), valid};
+  in.gyro_rad_s = {time_us, cv(apply_gyro(m.settings.calibration, gyro_rad_s, temperature_c)), valid};
+  in.acc_m_s2 = {time_us, cv(apply_acc(m.settings.calibration, acc_m_s2, temperature_c)), valid};
   in.mag_ut = m.pending_mag;
   m.pending_mag.valid = false;  // each field sample is used once
   m.estimator->update(in);

@@ -4,6 +4,7 @@
 // device's Asio strand).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -82,9 +83,10 @@ class HostFusion {
   HostFusion(const HostFusion&) = delete;
   HostFusion& operator=(const HostFusion&) = delete;
 
-  // Raw IMU sample in SI (m/s², rad/s) at device time; `valid` false for a saturated sample.
+  // Raw IMU sample in SI (m/s², rad/s) at device time; `valid` false for a saturated sample;
+  // temperature_c the IMU's temperature sensor (NaN if unknown: no temperature compensation).
   void feed_imu(std::uint64_t time_us, const Vec3d& acc_m_s2, const Vec3d& gyro_rad_s,
-                bool valid = true);
+                bool valid = true, double temperature_c = NAN);
   // Raw magnetometer sample in µT at device time (may run slower than the IMU).
   void feed_mag(std::uint64_t time_us, const Vec3d& mag_ut, bool valid = true);
 
