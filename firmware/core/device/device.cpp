@@ -141,6 +141,7 @@ void Device::select_estimator() {
   ahrs_ = ahrs::Ahrs<float>(s);
   thesis_.reset();
   last_output_ = EstimatorOutput<float>{};
+  pending_mag_ = SensorReading<float>{};
 }
 
 Estimator<float>* Device::estimator() {
@@ -223,6 +224,8 @@ void Device::service_imu(std::uint64_t now_us) {
   }
   in.gyro_rad_s = {now_us, {gyro[0], gyro[1], gyro[2]}, !s.gyro_saturated};
   in.acc_m_s2 = {now_us, {acc[0], acc[1], acc[2]}, !s.acc_saturated};
+  in.mag_ut = pending_mag_;
+  pending_mag_.valid = false;  // each field sample is used once
   if (calibration_state_ == protocol::CalibrationState::kCollecting) calibration_sample_gyro(gyro_raw);
   if (Estimator<float>* e = estimator()) {
     e->update(in);
@@ -292,12 +295,7 @@ void Device::service_mag(std::uint64_t now_us) {
   const Quat<float> q{c.mag_to_imu_wxyz[0], c.mag_to_imu_wxyz[1], c.mag_to_imu_wxyz[2], c.mag_to_imu_wxyz[3]};
   const Quat<float> v{0.f, h[0], h[1], h[2]};
   const Quat<float> rotated = math::operator*(math::operator*(q, v), Quat<float>{q.w, -q.x, -q.y, -q.z});
-  if (Estimator<float>* e = estimator()) {
-    EstimatorInput<float> in{};
-    in.mag_ut = {now_us, {rotated.x, rotated.y, rotated.z}, !s.saturated};
-    e->update(in);
-    last_output_ = e->output();
-  }
+  pending_mag_ = {now_us, {rotated.x, rotated.y, rotated.z}, !s.saturated};
 }
 
 void Device::service_baro(std::uint64_t now_us) {

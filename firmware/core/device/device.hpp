@@ -125,6 +125,11 @@ class Device {
   thesis::ThesisEstimator<float> thesis_{};
   ahrs::Ahrs<float> ahrs_{};
   EstimatorOutput<float> last_output_{};
+  // The newest calibrated field sample, handed to the estimator with the next IMU sample: the
+  // estimator's attitude then already includes the gyro up to (or past) the field's instant, as on
+  // the host, instead of lagging up to one IMU period behind it (which the latency learning cannot
+  // undo, it only looks back).
+  SensorReading<float> pending_mag_{};
 
   RateGate imu_gate_{}, mag_gate_{}, attitude_gate_{}, env_gate_{}, status_gate_{}, info_gate_{};
   protocol::CalibrationState calibration_state_{protocol::CalibrationState::kNone};
