@@ -41,6 +41,7 @@ class Writer {
   void array(T (&values)[N]) {
     for (auto& v : values) (*this)(v);
   }
+  bool more() const { return true; }  // a writer always writes the whole current layout
   void text(Text& t) {
     const std::size_t n = t.length <= kMaxTextSize ? t.length : kMaxTextSize;
     for (std::size_t i = 0; i < n; ++i) (*this)(t.text[i]);
@@ -91,6 +92,8 @@ class Reader {
   void array(T (&values)[N]) {
     for (auto& v : values) (*this)(v);
   }
+  // False at the end of an older (shorter) layout: the fields a later minor appended are absent.
+  bool more() const { return read_ < size_; }
   void text(Text& t) {
     const std::size_t left = size_ - read_;
     const std::size_t n = left <= kMaxTextSize ? left : kMaxTextSize;
@@ -129,6 +132,12 @@ void fields(A& a, CalibrationModel& c) {
   a.array(c.acc_scale);
   a(c.fit_residual_ut);
   a(c.coverage);
+  if (!a.more()) return;  // a 1.0 payload ends here; the 1.1 fields keep their defaults
+  a.array(c.acc_misalignment);
+  a.array(c.gyro_matrix);
+  a.array(c.acc_bias_tempco_m_s2_per_c);
+  a.array(c.gyro_bias_tempco_rad_s_per_c);
+  a(c.reference_temperature_c);
 }
 
 template <typename A>
@@ -331,6 +340,12 @@ bool known_payload_size(MessageType type, std::size_t* size) {
                [&](auto* p) { *size = MessageTraits<std::remove_pointer_t<decltype(p)>>::payload_size; });
 }
 
+bool minor0_payload_size(MessageType type, std::size_t* size) {
+  Message::Payload scratch{};
+  return visit(type, scratch,
+               [&](auto* p) { *size = MessageTraits<std::remove_pointer_t<decltype(p)>>::minor0_payload_size; });
+}
+
 std::size_t write_payload(const Message& m, std::uint8_t* out, std::size_t capacity, bool* ok) {
   Writer w(out, capacity);
   // The writer only reads the fields; fields() takes them by reference for the shared list.
@@ -343,7 +358,13 @@ std::size_t write_payload(const Message& m, std::uint8_t* out, std::size_t capac
 ParseResult parse_payload(MessageType type, const std::uint8_t* payload, std::size_t size, Message* out) {
   std::size_t need = 0;
   if (!known_payload_size(type, &need)) return ParseResult::kUnknownType;
-  if (size < need) return ParseResult::kShortPayload;
+  if (size < need) {
+    // A 1.0 sender's payload of a type that 1.1 extended: exactly the old size decodes, the
+    // appended fields keep their defaults. Anything else short is malformed (no sender makes it).
+    std::size_t old_size = need;
+    minor0_payload_size(type, &old_size);
+    if (size != old_size || old_size == need) return ParseResult::kShortPayload;
+  }
   Reader r(payload, size);
   visit(type, out->payload, [&](auto* p) {
     *p = {};

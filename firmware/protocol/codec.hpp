@@ -24,7 +24,9 @@ std::size_t write_payload(const Message& m, std::uint8_t* out, std::size_t capac
 enum class ParseResult : std::uint8_t { kOk, kUnknownType, kShortPayload };
 
 // Reads a payload of the given type. Extra trailing bytes (fields appended by a newer minor
-// version) are ignored; a payload shorter than the type's size is kShortPayload.
+// version) are ignored; a payload shorter than the type's size is kShortPayload, except one of
+// exactly the type's 1.0 size (minor0_payload_size: CALIBRATION, SET_CALIBRATION), which decodes
+// with the fields 1.1 appended at their defaults.
 ParseResult parse_payload(MessageType type, const std::uint8_t* payload, std::size_t size, Message* out);
 
 // ---------------------------------------------------------------------------------------------

@@ -11,7 +11,8 @@
 namespace compass::protocol {
 
 inline constexpr std::uint8_t kProtoMajor = 1;  // a receiver rejects any other major version
-inline constexpr std::uint8_t kProtoMinor = 0;  // minor versions only append fields or types
+inline constexpr std::uint8_t kProtoMinor = 1;  // minor versions only append fields or types
+// 1.1: CALIBRATION / SET_CALIBRATION append the accelerometer misalignment, gyro matrix and bias tempcos.
 
 inline constexpr std::size_t kHeaderSize = 10;
 inline constexpr std::size_t kCrcSize = 4;
@@ -99,6 +100,12 @@ struct CalibrationModel {
   float acc_scale[3]{1, 1, 1};       // dimensionless, per axis
   float fit_residual_ut{0};          // RMS residual of the magnetometer fit, µT (NaN = not fitted)
   float coverage{0};                 // fraction of the orientation sphere seen by the fit, 0..1
+  // Since 1.1 (a 1.0 sender's payload ends above; these then keep their defaults):
+  float acc_misalignment[9]{1, 0, 0, 0, 1, 0, 0, 0, 1};  // M_a, row-major, dimensionless, near identity
+  float gyro_matrix[9]{1, 0, 0, 0, 1, 0, 0, 0, 1};       // M_g, row-major: scale, cross-axis, rotation
+  float acc_bias_tempco_m_s2_per_c[3]{};      // m/s²/°C
+  float gyro_bias_tempco_rad_s_per_c[3]{};    // rad/s/°C
+  float reference_temperature_c{25};          // °C at which the biases above hold
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -307,17 +314,21 @@ struct TimeSync {
 
 // ---------------------------------------------------------------------------------------------
 // Type traits: MessageTraits<T>::type and the payload size on the wire (TEXT: the minimum).
+// minor0_payload_size: the size a 1.0 sender sends; shorter payloads of this exact size decode with
+// the later fields at their defaults (PROTOCOL.md §5). Equal to payload_size where nothing was appended.
 
 template <typename T>
 struct MessageTraits;
 
-#define COMPASS_PROTOCOL_MESSAGE(Struct, Type, Size, Name) \
-  template <>                                              \
-  struct MessageTraits<Struct> {                           \
-    static constexpr MessageType type = MessageType::Type; \
-    static constexpr std::size_t payload_size = Size;      \
-    static constexpr const char* name = Name;              \
+#define COMPASS_PROTOCOL_MESSAGE_V(Struct, Type, Size, Minor0Size, Name) \
+  template <>                                                             \
+  struct MessageTraits<Struct> {                                          \
+    static constexpr MessageType type = MessageType::Type;                \
+    static constexpr std::size_t payload_size = Size;                     \
+    static constexpr std::size_t minor0_payload_size = Minor0Size;        \
+    static constexpr const char* name = Name;                             \
   };
+#define COMPASS_PROTOCOL_MESSAGE(Struct, Type, Size, Name) COMPASS_PROTOCOL_MESSAGE_V(Struct, Type, Size, Size, Name)
 
 COMPASS_PROTOCOL_MESSAGE(DeviceInfo, kDeviceInfo, 92, "DEVICE_INFO")
 COMPASS_PROTOCOL_MESSAGE(RawImu, kRawImu, 15, "RAW_IMU")
@@ -325,7 +336,7 @@ COMPASS_PROTOCOL_MESSAGE(RawMag, kRawMag, 9, "RAW_MAG")
 COMPASS_PROTOCOL_MESSAGE(Environment, kEnvironment, 7, "ENVIRONMENT")
 COMPASS_PROTOCOL_MESSAGE(Attitude, kAttitude, 13, "ATTITUDE")
 COMPASS_PROTOCOL_MESSAGE(Status, kStatus, 29, "STATUS")
-COMPASS_PROTOCOL_MESSAGE(Calibration, kCalibration, 112, "CALIBRATION")
+COMPASS_PROTOCOL_MESSAGE_V(Calibration, kCalibration, 212, 112, "CALIBRATION")
 COMPASS_PROTOCOL_MESSAGE(Ack, kAck, 4, "ACK")
 COMPASS_PROTOCOL_MESSAGE(Nack, kNack, 4, "NACK")
 COMPASS_PROTOCOL_MESSAGE(TimeSyncReply, kTimeSyncReply, 24, "TIME_SYNC_REPLY")
@@ -334,17 +345,21 @@ COMPASS_PROTOCOL_MESSAGE(GetInfo, kGetInfo, 0, "GET_INFO")
 COMPASS_PROTOCOL_MESSAGE(SetRates, kSetRates, 12, "SET_RATES")
 COMPASS_PROTOCOL_MESSAGE(SetEstimator, kSetEstimator, 1, "SET_ESTIMATOR")
 COMPASS_PROTOCOL_MESSAGE(StartCalibration, kStartCalibration, 3, "START_CALIBRATION")
-COMPASS_PROTOCOL_MESSAGE(SetCalibration, kSetCalibration, 112, "SET_CALIBRATION")
+COMPASS_PROTOCOL_MESSAGE_V(SetCalibration, kSetCalibration, 212, 112, "SET_CALIBRATION")
 COMPASS_PROTOCOL_MESSAGE(SaveParams, kSaveParams, 4, "SAVE_PARAMS")
 COMPASS_PROTOCOL_MESSAGE(Reboot, kReboot, 5, "REBOOT")
 COMPASS_PROTOCOL_MESSAGE(TimeSync, kTimeSync, 8, "TIME_SYNC")
 
 #undef COMPASS_PROTOCOL_MESSAGE
+#undef COMPASS_PROTOCOL_MESSAGE_V
 
 // The PROTOCOL.md name of a type ("RAW_IMU"), or nullptr for an unknown type.
 const char* message_type_name(MessageType type);
 // The fixed payload size of a known type (TEXT: its minimum, 1); false for an unknown type.
 bool known_payload_size(MessageType type, std::size_t* size);
+// The payload size a 1.0 sender sends for a known type (smaller than known_payload_size only for
+// types that later minors extended); false for an unknown type.
+bool minor0_payload_size(MessageType type, std::size_t* size);
 
 // ---------------------------------------------------------------------------------------------
 // A decoded message: the header and a tagged union of the payloads (header.type is the tag).

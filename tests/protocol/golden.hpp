@@ -89,6 +89,24 @@ inline Message future_minor_message() {
   return {};
 }
 
+// What a 1.0 sender sent for the CALIBRATION-layout samples: minor 0 and the 1.0 fields only
+// (the golden lines of protocol 1.0, byte for byte). Decodes to minor0_part() of the sample.
+inline const char* const kMinor0Vectors[][2] = {{"CALIBRATION_MINOR0", "CALIBRATION"},
+                                                {"CALIBRATION_EDGE_MINOR0", "CALIBRATION_EDGE"},
+                                                {"SET_CALIBRATION_MINOR0", "SET_CALIBRATION"}};
+
+inline Message minor0_message(const Message& sample) {
+  Message m = sample;
+  m.header.proto_minor = 0;
+  if (auto* c = m.get<Calibration>()) c->model = minor0_part(c->model);
+  if (auto* c = m.get<SetCalibration>()) c->model = minor0_part(c->model);
+  return m;
+}
+
+// The message a golden line named `name` must decode to (the sample of that name, or the 1.0
+// form of one, or FUTURE_MINOR's); header.type stays kText-default when nothing matches.
+inline Message expected_message(const std::string& name);
+
 inline std::vector<GoldenVector> hand_built_vectors() {
   std::vector<GoldenVector> v;
   const auto samples = sample_messages();
@@ -127,9 +145,35 @@ inline std::vector<GoldenVector> hand_built_vectors() {
     raw.pop_back();  // 14 of the 15 payload bytes, CRC valid
     v.push_back({"SHORT_PAYLOAD", "short_frames", wrap_frame(raw)});
   }
+  for (const auto& names : kMinor0Vectors) {
+    auto raw = raw_body(minor0_message(find(names[1])));
+    raw.resize(kHeaderSize + 112);  // the 1.0 payload: the 1.1 fields are not sent
+    v.push_back({names[0], "ok", wrap_frame(raw)});
+  }
+  {
+    auto raw = raw_body(find("CALIBRATION"));
+    raw.resize(kHeaderSize + 111);  // one byte short of even the 1.0 layout
+    v.push_back({"CALIBRATION_SHORT", "short_frames", wrap_frame(raw)});
+  }
+  {
+    auto raw = raw_body(find("CALIBRATION"));
+    raw.resize(kHeaderSize + 160);  // part of the 1.1 fields: no sender makes this
+    v.push_back({"CALIBRATION_PARTIAL", "short_frames", wrap_frame(raw)});
+  }
   v.push_back({"SHORT_FRAME", "short_frames", wrap_frame({1, 0, 2, 3, 4}, false)});
   v.push_back({"BAD_COBS", "cobs_errors", {0x00, 0x05, 0x11, 0x22, 0x00}});
   return v;
+}
+
+inline Message expected_message(const std::string& name) {
+  if (name == "FUTURE_MINOR") return future_minor_message();
+  for (const auto& names : kMinor0Vectors)
+    if (name == names[0])
+      for (auto& s : sample_messages())
+        if (s.name == names[1]) return minor0_message(s.message);
+  for (auto& s : sample_messages())
+    if (s.name == name) return s.message;
+  return Message{};
 }
 
 inline std::string golden_path() { return std::string(COMPASS_SOURCE_DIR) + "/firmware/protocol/golden_vectors.txt"; }

@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: make_golden_vectors [--seeds DIR]\n");
     return 64;
   }
-  std::printf("# compassd protocol 1.0 golden vectors (PROTOCOL.md section 7).\n");
+  std::printf("# compassd protocol 1.1 golden vectors (PROTOCOL.md section 7).\n");
   std::printf("# <name> <expect> <wire bytes in hex: 0x00, COBS(header, payload, CRC-32C), 0x00>\n");
   std::printf("# expect: ok = decodes to the message of tests/protocol/sample_messages.hpp of that name;\n");
   std::printf("# otherwise the decoder counter the frame must raise (and no message).\n");

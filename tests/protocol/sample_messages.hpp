@@ -51,7 +51,23 @@ inline CalibrationModel sample_calibration(bool edge) {
   c.acc_scale[2] = 1.002f;
   c.fit_residual_ut = 0.35f;
   c.coverage = 0.87f;
+  // The 1.1 fields: a non-trivial misalignment, gyro matrix and tempcos.
+  const float ma[9] = {1.0f, -0.0021f, 0.0034f, 0.0015f, 1.0f, -0.0042f, -0.0009f, 0.0027f, 1.0f};
+  const float mg[9] = {1.0031f, 0.0012f, -0.0025f, -0.0018f, 0.9987f, 0.0033f, 0.0021f, -0.0014f, 1.0009f};
+  for (int i = 0; i < 9; ++i) {
+    c.acc_misalignment[i] = ma[i];
+    c.gyro_matrix[i] = mg[i];
+  }
+  const float at[3] = {0.0012f, -0.0008f, 0.0021f}, gt[3] = {-1.5e-5f, 2.5e-5f, 4e-6f};
+  for (int i = 0; i < 3; ++i) {
+    c.acc_bias_tempco_m_s2_per_c[i] = at[i];
+    c.gyro_bias_tempco_rad_s_per_c[i] = gt[i];
+  }
+  c.reference_temperature_c = 23.5f;
   if (edge) {
+    c.gyro_matrix[4] = std::numeric_limits<float>::quiet_NaN();
+    c.gyro_bias_tempco_rad_s_per_c[2] = -0.0f;
+    c.reference_temperature_c = -std::numeric_limits<float>::infinity();
     c.hard_iron_ut[0] = -0.0f;
     c.hard_iron_ut[1] = std::numeric_limits<float>::denorm_min();
     c.hard_iron_ut[2] = std::numeric_limits<float>::max();
@@ -63,8 +79,24 @@ inline CalibrationModel sample_calibration(bool edge) {
   return c;
 }
 
+// The model as a 1.0 sender sends it: the fields 1.1 appended at their defaults.
+inline CalibrationModel minor0_part(CalibrationModel c) {
+  const CalibrationModel defaults{};
+  for (int i = 0; i < 9; ++i) {
+    c.acc_misalignment[i] = defaults.acc_misalignment[i];
+    c.gyro_matrix[i] = defaults.gyro_matrix[i];
+  }
+  for (int i = 0; i < 3; ++i) {
+    c.acc_bias_tempco_m_s2_per_c[i] = defaults.acc_bias_tempco_m_s2_per_c[i];
+    c.gyro_bias_tempco_rad_s_per_c[i] = defaults.gyro_bias_tempco_rad_s_per_c[i];
+  }
+  c.reference_temperature_c = defaults.reference_temperature_c;
+  return c;
+}
+
 inline DeviceInfo sample_device_info() {
   DeviceInfo d;
+  d.proto_minor = 0;  // the vector of a 1.0 device (its golden line predates 1.1)
   d.fw_major = 0;
   d.fw_minor = 3;
   d.fw_patch = 513;
@@ -94,7 +126,10 @@ inline DeviceInfo sample_device_info() {
   return d;
 }
 
-inline Message with_header(Message m, std::uint16_t seq, std::uint32_t t_dev_us, std::uint8_t flags = 0) {
+// Minor 0 by default: the vectors of types 1.1 left alone stay the 1.0 frames they always were.
+inline Message with_header(Message m, std::uint16_t seq, std::uint32_t t_dev_us, std::uint8_t flags = 0,
+                           std::uint8_t minor = 0) {
+  m.header.proto_minor = minor;
   m.header.seq = seq;
   m.header.t_dev_us = t_dev_us;
   m.header.flags = flags;
@@ -181,8 +216,8 @@ inline std::vector<NamedMessage> sample_messages() {
   st_max.self_test = 0xFF;
   add("STATUS_MAX", with_header(make_message(st_max), 7, 0xFFFFFFFFu));
 
-  add("CALIBRATION", with_header(make_message(Calibration{sample_calibration(false)}), 8, 2000000));
-  add("CALIBRATION_EDGE", with_header(make_message(Calibration{sample_calibration(true)}), 9, 2000001));
+  add("CALIBRATION", with_header(make_message(Calibration{sample_calibration(false)}), 8, 2000000, 0, 1));
+  add("CALIBRATION_EDGE", with_header(make_message(Calibration{sample_calibration(true)}), 9, 2000001, 0, 1));
 
   add("ACK", with_header(make_message(Ack{0x1234, MessageType::kSetRates, ResultCode::kOk}), 10, 3000000,
                          kHeaderFlagReply));
@@ -215,7 +250,7 @@ inline std::vector<NamedMessage> sample_messages() {
   add("SET_ESTIMATOR", with_header(make_message(SetEstimator{core::EstimatorId::kThesis}), 2, 300));
   add("START_CALIBRATION",
       with_header(make_message(StartCalibration{CalibrationKind::kMagnetometer, 60}), 3, 400));
-  add("SET_CALIBRATION", with_header(make_message(SetCalibration{sample_calibration(false)}), 4, 500));
+  add("SET_CALIBRATION", with_header(make_message(SetCalibration{sample_calibration(false)}), 4, 500, 0, 1));
   add("SAVE_PARAMS", with_header(make_message(SaveParams{}), 5, 600));
   add("REBOOT", with_header(make_message(Reboot{kRebootMagic, RebootMode::kBootloader}), 6, 700));
   add("TIME_SYNC", with_header(make_message(TimeSync{0x0123456789ABCDEFull}), 7, 0x89ABCDEFu));

@@ -65,7 +65,6 @@ TEST(Golden, EveryMessageTypeHasAVector) {
 
 TEST(Golden, DecoderAcceptsGoodVectorsAndCountsBadOnes) {
   const auto golden = load();
-  const auto samples = sample_messages();
   ASSERT_FALSE(golden.empty());
   for (const auto& g : golden) {
     Decoder dec;
@@ -79,9 +78,7 @@ TEST(Golden, DecoderAcceptsGoodVectorsAndCountsBadOnes) {
     if (g.expect == "ok") {
       ASSERT_EQ(got.size(), 1u) << g.name;
       EXPECT_EQ(c.frames_ok, 1u);
-      Message want = g.name == "FUTURE_MINOR" ? future_minor_message() : Message{};
-      for (auto& s : samples)
-        if (s.name == g.name) want = s.message;
+      const Message want = expected_message(g.name);
       EXPECT_TRUE(messages_equal(got[0], want)) << g.name;
       EXPECT_EQ(got[0].type(), want.type());
     } else {
@@ -162,8 +159,63 @@ TEST(Golden, OffsetsMatchTheProtocolTables) {
   EXPECT_EQ(le32(st, 14), 0x1u);
   EXPECT_EQ(st[10 + 27], 1);  // calibration_state loaded
 
+  // CALIBRATION 1.1: the appended fields at offsets 112..211 of the payload.
+  auto cal = frame_of("CALIBRATION");
+  ASSERT_EQ(cal.size(), 10u + 212u + 4u);
+  EXPECT_EQ(cal[1], 1);  // proto_minor
+  auto f32_at = [&](std::size_t at) {
+    float v = 0;
+    const std::uint32_t b = le32(cal, 10 + at);
+    std::memcpy(&v, &b, 4);
+    return v;
+  };
+  EXPECT_EQ(f32_at(108), 0.87f);       // coverage, as in 1.0
+  EXPECT_EQ(f32_at(112), 1.0f);        // acc_misalignment[0]
+  EXPECT_EQ(f32_at(116), -0.0021f);    // acc_misalignment[1]
+  EXPECT_EQ(f32_at(148), 1.0031f);     // gyro_matrix[0]
+  EXPECT_EQ(f32_at(184), 0.0012f);     // acc_bias_tempco x
+  EXPECT_EQ(f32_at(196), -1.5e-5f);    // gyro_bias_tempco x
+  EXPECT_EQ(f32_at(208), 23.5f);       // reference_temperature_c
+  auto cal0 = frame_of("CALIBRATION_MINOR0");
+  ASSERT_EQ(cal0.size(), 10u + 112u + 4u);
+  EXPECT_EQ(cal0[1], 0);
+  EXPECT_TRUE(std::equal(cal0.begin() + 2, cal0.end() - 4, cal.begin() + 2));  // same 1.0 fields
+
   auto text_max = frame_of("TEXT_MAX");
   EXPECT_EQ(text_max.size(), kMaxFrameSize);
+}
+
+// A 1.0 sender's CALIBRATION decodes with the defaults of the 1.1 fields, which apply the 1.0 model.
+TEST(Golden, Minor0CalibrationDecodesWithDefaults) {
+  for (const auto& g : load()) {
+    if (g.name != "CALIBRATION_MINOR0" && g.name != "SET_CALIBRATION_MINOR0") continue;
+    Decoder dec;
+    int n = 0;
+    dec.feed(g.wire.data(), g.wire.size(), [&](const Message& m) {
+      ++n;
+      EXPECT_EQ(m.header.proto_minor, 0);
+      const CalibrationModel& c = m.get<Calibration>() ? m.get<Calibration>()->model : m.get<SetCalibration>()->model;
+      EXPECT_EQ(c.calibration_id, 42u);
+      EXPECT_EQ(c.coverage, 0.87f);
+      for (int i = 0; i < 9; ++i) {
+        EXPECT_EQ(c.acc_misalignment[i], i % 4 == 0 ? 1.0f : 0.0f) << i;
+        EXPECT_EQ(c.gyro_matrix[i], i % 4 == 0 ? 1.0f : 0.0f) << i;
+      }
+      for (int i = 0; i < 3; ++i) {
+        EXPECT_EQ(c.acc_bias_tempco_m_s2_per_c[i], 0.0f);
+        EXPECT_EQ(c.gyro_bias_tempco_rad_s_per_c[i], 0.0f);
+      }
+      EXPECT_EQ(c.reference_temperature_c, 25.0f);
+    });
+    EXPECT_EQ(n, 1) << g.name;
+  }
+  std::size_t old_size = 0, size = 0;
+  ASSERT_TRUE(minor0_payload_size(MessageType::kCalibration, &old_size));
+  ASSERT_TRUE(known_payload_size(MessageType::kCalibration, &size));
+  EXPECT_EQ(old_size, 112u);
+  EXPECT_EQ(size, 212u);
+  ASSERT_TRUE(minor0_payload_size(MessageType::kRawImu, &old_size));
+  EXPECT_EQ(old_size, 15u);  // types 1.1 left alone: no short form
 }
 
 TEST(Golden, PayloadSizesMatchTheTraits) {
@@ -193,6 +245,7 @@ TEST(Golden, WorkedExampleOfTheSpec) {
   EXPECT_EQ(to_hex(frame_of_vector("GET_INFO")), to_hex(want));
   Message m{};
   m.set(GetInfo{});
+  m.header.proto_minor = 0;  // the example is a 1.0 frame
   m.header.seq = 0;
   m.header.t_dev_us = 100;
   m.header.flags = kHeaderFlagSeqRestart;
