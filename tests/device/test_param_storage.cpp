@@ -75,6 +75,106 @@ TEST(Params, RejectsWrongLayoutSizeAndOutOfRangeFields) {
   EXPECT_EQ(default_params(Preset::kThesis).i2c_hz, 50000u);
 }
 
+namespace {
+// Every protocol 1.1 calibration field off its default, within the validation limits.
+Params params_with_full_model() {
+  Params p = sample_params(5);
+  auto& c = p.calibration;
+  const float ma[9] = {1.01f, -0.002f, 0.003f, 0.0015f, 0.995f, -0.004f, -0.0009f, 0.0027f, 1.002f};
+  const float mg[9] = {1.003f, 0.0012f, -0.0025f, -0.0018f, 0.9987f, 0.0033f, 0.0021f, -0.0014f, 1.0009f};
+  for (int i = 0; i < 9; ++i) {
+    c.acc_misalignment[i] = ma[i];
+    c.gyro_matrix[i] = mg[i];
+  }
+  const float at[3] = {0.0012f, -0.0008f, 0.0021f}, gt[3] = {-1.5e-5f, 2.5e-5f, 4e-6f};
+  for (int i = 0; i < 3; ++i) {
+    c.acc_bias_tempco_m_s2_per_c[i] = at[i];
+    c.gyro_bias_tempco_rad_s_per_c[i] = gt[i];
+  }
+  c.reference_temperature_c = 31.25f;
+  return p;
+}
+}  // namespace
+
+TEST(Params, RoundTripKeepsTheProtocol11CalibrationFields) {
+  const Params p = params_with_full_model();
+  ASSERT_TRUE(params_valid(p));
+  const auto r = record_of(p);
+  ASSERT_EQ(r.size(), 245u);
+  EXPECT_EQ(r[0], 2);  // layout 2
+  Params q;
+  ASSERT_TRUE(deserialize_params(r.data(), r.size(), q));
+  for (int i = 0; i < 9; ++i) {
+    EXPECT_EQ(q.calibration.acc_misalignment[i], p.calibration.acc_misalignment[i]) << i;
+    EXPECT_EQ(q.calibration.gyro_matrix[i], p.calibration.gyro_matrix[i]) << i;
+  }
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(q.calibration.acc_bias_tempco_m_s2_per_c[i], p.calibration.acc_bias_tempco_m_s2_per_c[i]);
+    EXPECT_EQ(q.calibration.gyro_bias_tempco_rad_s_per_c[i], p.calibration.gyro_bias_tempco_rad_s_per_c[i]);
+  }
+  EXPECT_EQ(q.calibration.reference_temperature_c, 31.25f);
+  EXPECT_EQ(record_of(q), r);
+}
+
+// A record that firmware of protocol 1.0 stored (layout 1: 145 bytes, ending with boot_count) loads,
+// with the 1.1 fields at their defaults, so a firmware update keeps the unit's calibration.
+TEST(Params, Layout1RecordOfOlderFirmwareStillLoads) {
+  const Params p = params_with_full_model();
+  auto r = record_of(p);
+  // Layout 1 is layout 2's first 145 bytes with version byte 1; the boundary is where layout 1 had
+  // boot_count (u32 LE at offset 141).
+  r.resize(kParamsRecordSizeV1);
+  r[0] = 1;
+  ASSERT_EQ(kParamsRecordSizeV1, 145u);
+  EXPECT_EQ(r[141] | r[142] << 8 | r[143] << 16 | static_cast<std::uint32_t>(r[144]) << 24, p.boot_count);
+  Params q;
+  ASSERT_TRUE(deserialize_params(r.data(), r.size(), q));
+  EXPECT_EQ(q.calibration.calibration_id, p.calibration.calibration_id);
+  EXPECT_FLOAT_EQ(q.calibration.hard_iron_ut[0], p.calibration.hard_iron_ut[0]);
+  EXPECT_EQ(q.boot_count, p.boot_count);
+  for (int i = 0; i < 9; ++i) {
+    EXPECT_EQ(q.calibration.acc_misalignment[i], i % 4 == 0 ? 1.f : 0.f) << i;
+    EXPECT_EQ(q.calibration.gyro_matrix[i], i % 4 == 0 ? 1.f : 0.f) << i;
+  }
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(q.calibration.acc_bias_tempco_m_s2_per_c[i], 0.f);
+    EXPECT_EQ(q.calibration.gyro_bias_tempco_rad_s_per_c[i], 0.f);
+  }
+  EXPECT_EQ(q.calibration.reference_temperature_c, 25.f);
+  // Layout 1 with layout 2's size (or the reverse) is neither.
+  auto mixed = record_of(p);
+  mixed[0] = 1;
+  EXPECT_FALSE(deserialize_params(mixed.data(), mixed.size(), q));
+  r[0] = 2;
+  EXPECT_FALSE(deserialize_params(r.data(), r.size(), q));
+}
+
+TEST(Params, Protocol11FieldsAreValidated) {
+  ASSERT_TRUE(params_valid(params_with_full_model()));
+  using Model = compass::protocol::CalibrationModel;
+  auto bad = [](void (*change)(Model&)) {
+    Params p = params_with_full_model();
+    change(p.calibration);
+    return !params_valid(p);
+  };
+  EXPECT_TRUE(bad([](Model& c) { c.acc_misalignment[1] = 0.15f; }));  // beyond 0.1 of identity
+  EXPECT_TRUE(bad([](Model& c) { c.acc_misalignment[0] = -1.f; }));   // a mirrored axis
+  EXPECT_TRUE(bad([](Model& c) { c.gyro_matrix[8] = 1.25f; }));       // beyond 0.2
+  EXPECT_TRUE(bad([](Model& c) { c.gyro_matrix[3] = NAN; }));
+  EXPECT_TRUE(bad([](Model& c) { c.acc_bias_tempco_m_s2_per_c[2] = 0.06f; }));
+  EXPECT_TRUE(bad([](Model& c) { c.gyro_bias_tempco_rad_s_per_c[0] = -0.02f; }));
+  EXPECT_TRUE(bad([](Model& c) { c.gyro_bias_tempco_rad_s_per_c[1] = INFINITY; }));
+  EXPECT_TRUE(bad([](Model& c) { c.reference_temperature_c = 130.f; }));
+  EXPECT_TRUE(bad([](Model& c) { c.reference_temperature_c = NAN; }));
+  EXPECT_FALSE(bad([](Model& c) { c.gyro_matrix[4] = 1.15f; }));  // 15 % gyro scale: allowed
+  // A record carrying an invalid 1.1 field is refused as a whole.
+  Params p = params_with_full_model();
+  p.calibration.gyro_matrix[0] = 2.f;
+  const auto r = record_of(p);
+  Params q;
+  EXPECT_FALSE(deserialize_params(r.data(), r.size(), q));
+}
+
 TEST(FlashAbStorage, BlankFlashLoadsNothing) {
   SimFlash flash;
   FlashAbStorage storage(flash);
@@ -201,10 +301,15 @@ TEST(FlashAbStorage, EraseAndProgramTimeIsChargedToTheClock) {
   SimFlash flash(&clock);
   FlashAbStorage storage(flash);
   const auto r = record_of(sample_params(1));
-  ASSERT_TRUE(storage.store(r.data(), r.size()));  // blank page: no erase, 80 half-words
-  EXPECT_EQ(clock.t, 80u * SimFlash::kProgramTimeUsPerHalfWord);
-  for (int i = 0; i < 6; ++i) ASSERT_TRUE(storage.store(r.data(), r.size()));  // the 7th erases
-  EXPECT_EQ(clock.t, 7u * 80u * SimFlash::kProgramTimeUsPerHalfWord + SimFlash::kEraseTimeUs);
+  // Layout 2: 245 bytes -> 260 on flash = 130 half-words; three records fill a 1 KB page.
+  const std::size_t half_words = flash_record_size(kParamsRecordSize) / 2;
+  const std::size_t per_page = flash.page_size() / flash_record_size(kParamsRecordSize);
+  ASSERT_EQ(half_words, 130u);
+  ASSERT_EQ(per_page, 3u);
+  ASSERT_TRUE(storage.store(r.data(), r.size()));  // blank page: no erase
+  EXPECT_EQ(clock.t, half_words * SimFlash::kProgramTimeUsPerHalfWord);
+  for (std::size_t i = 0; i < per_page; ++i) ASSERT_TRUE(storage.store(r.data(), r.size()));  // the last erases
+  EXPECT_EQ(clock.t, (per_page + 1) * half_words * SimFlash::kProgramTimeUsPerHalfWord + SimFlash::kEraseTimeUs);
 }
 
 TEST(RamParamStorage, RoundTrip) {

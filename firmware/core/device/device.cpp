@@ -1,5 +1,7 @@
 #include "core/device/device.hpp"
 
+#include "core/device/calibration_apply.hpp"
+
 #include "protocol/profiles.hpp"
 
 namespace compass::core::device {
@@ -209,18 +211,19 @@ void Device::service_imu(std::uint64_t now_us) {
     send(m, t32);
   }
 
-  // SI, calibrated, into the estimator.
+  // SI, calibrated (at the IMU's own temperature, for the bias tempcos), into the estimator.
   const protocol::CalibrationModel& c = params_.calibration;
   const float acc_scale = kGravity / imu_.acc_counts_per_g();
   const float gyro_scale = kDegToRad / imu_.gyro_counts_per_dps();
-  float gyro_raw[3];
+  float gyro_raw[3], acc_raw[3];
   EstimatorInput<float> in{};
   float acc[3], gyro[3];
   for (int i = 0; i < 3; ++i) {
     gyro_raw[i] = static_cast<float>(s.gyro_counts[i]) * gyro_scale;
-    gyro[i] = gyro_raw[i] - c.gyro_bias_rad_s[i];
-    acc[i] = c.acc_scale[i] * (static_cast<float>(s.acc_counts[i]) * acc_scale - c.acc_bias_m_s2[i]);
+    acc_raw[i] = static_cast<float>(s.acc_counts[i]) * acc_scale;
   }
+  apply_gyro_calibration(c, gyro_raw, last_imu_temp_c_, gyro);
+  apply_acc_calibration(c, acc_raw, last_imu_temp_c_, acc);
   in.gyro_rad_s = {now_us, {gyro[0], gyro[1], gyro[2]}, !s.gyro_saturated};
   in.acc_m_s2 = {now_us, {acc[0], acc[1], acc[2]}, !s.acc_saturated};
   if (calibration_state_ == protocol::CalibrationState::kCollecting) calibration_sample_gyro(gyro_raw);
@@ -284,17 +287,11 @@ void Device::service_mag(std::uint64_t now_us) {
   float raw[3];
   for (int i = 0; i < 3; ++i) raw[i] = static_cast<float>(s.counts[i]) * scale;
   if (calibration_state_ == protocol::CalibrationState::kCollecting) calibration_sample_mag(raw);
-  // mag_cal = R(mag_to_imu) · S · (m − hard_iron)
-  const protocol::CalibrationModel& c = params_.calibration;
-  float d[3], h[3];
-  for (int i = 0; i < 3; ++i) d[i] = raw[i] - c.hard_iron_ut[i];
-  for (int i = 0; i < 3; ++i) h[i] = c.soft_iron[3 * i] * d[0] + c.soft_iron[3 * i + 1] * d[1] + c.soft_iron[3 * i + 2] * d[2];
-  const Quat<float> q{c.mag_to_imu_wxyz[0], c.mag_to_imu_wxyz[1], c.mag_to_imu_wxyz[2], c.mag_to_imu_wxyz[3]};
-  const Quat<float> v{0.f, h[0], h[1], h[2]};
-  const Quat<float> rotated = math::operator*(math::operator*(q, v), Quat<float>{q.w, -q.x, -q.y, -q.z});
+  float cal[3];
+  apply_mag_calibration(params_.calibration, raw, cal);
   if (Estimator<float>* e = estimator()) {
     EstimatorInput<float> in{};
-    in.mag_ut = {now_us, {rotated.x, rotated.y, rotated.z}, !s.saturated};
+    in.mag_ut = {now_us, {cal[0], cal[1], cal[2]}, !s.saturated};
     e->update(in);
     last_output_ = e->output();
   }

@@ -99,10 +99,19 @@ void serialize_params(const Params& p, std::uint8_t* out) {
   w.f32(c.fit_residual_ut);
   w.f32(c.coverage);
   w.u32(p.boot_count);
+  // Layout 2: after layout 1's last field, so a layout 1 record is this one's prefix.
+  w.floats(c.acc_misalignment, 9);
+  w.floats(c.gyro_matrix, 9);
+  w.floats(c.acc_bias_tempco_m_s2_per_c, 3);
+  w.floats(c.gyro_bias_tempco_rad_s_per_c, 3);
+  w.f32(c.reference_temperature_c);
 }
 
 bool deserialize_params(const std::uint8_t* data, std::size_t size, Params& out) {
-  if (size != kParamsRecordSize || data[0] != kParamsLayoutVersion) return false;
+  if (size < 1) return false;
+  const bool v2 = data[0] == kParamsLayoutVersion && size == kParamsRecordSize;
+  const bool v1 = data[0] == 1 && size == kParamsRecordSizeV1;
+  if (!v1 && !v2) return false;
   Reader r(data + 1);
   Params p;
   p.rates.imu_rate_chz = r.u16();
@@ -135,6 +144,13 @@ bool deserialize_params(const std::uint8_t* data, std::size_t size, Params& out)
   c.fit_residual_ut = r.f32();
   c.coverage = r.f32();
   p.boot_count = r.u32();
+  if (v2) {  // a layout 1 record keeps the defaults (identity, no tempco): the model it was made with
+    r.floats(c.acc_misalignment, 9);
+    r.floats(c.gyro_matrix, 9);
+    r.floats(c.acc_bias_tempco_m_s2_per_c, 3);
+    r.floats(c.gyro_bias_tempco_rad_s_per_c, 3);
+    c.reference_temperature_c = r.f32();
+  }
   if (!params_valid(p)) return false;
   out = p;
   return true;
@@ -157,6 +173,17 @@ bool calibration_valid(const protocol::CalibrationModel& c) {
   for (float s : c.acc_scale) {
     if (s < 0.5f || s > 1.5f) return false;
   }
+  // 1.1 fields: a few percent and degrees are real boards; more is a failed fit or a mirrored axis.
+  const auto near_identity = [](const float* m, float tolerance) {
+    for (int i = 0; i < 9; ++i) {
+      const float d = m[i] - (i % 4 == 0 ? 1.f : 0.f);
+      if (!std::isfinite(m[i]) || std::fabs(d) > tolerance) return false;
+    }
+    return true;
+  };
+  if (!near_identity(c.acc_misalignment, 0.1f) || !near_identity(c.gyro_matrix, 0.2f)) return false;
+  if (!finite(c.acc_bias_tempco_m_s2_per_c, 3, 0.05f) || !finite(c.gyro_bias_tempco_rad_s_per_c, 3, 0.01f)) return false;
+  if (!(c.reference_temperature_c >= -60.f && c.reference_temperature_c <= 125.f)) return false;
   // fit_residual may be NaN ("not fitted"); coverage is a share.
   return !(c.coverage < 0.f || c.coverage > 1.f);
 }

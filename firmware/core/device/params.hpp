@@ -32,14 +32,21 @@ struct Params {
 
 Params default_params(Preset preset = Preset::kMoving);
 
-inline constexpr std::uint8_t kParamsLayoutVersion = 1;
-inline constexpr std::size_t kParamsRecordSize = 1 + 12 + 1 + 4 + 4 + 3 + 4 + 112 + 4;  // 145
-// Serialise into `out` (kParamsRecordSize bytes).
+// Layout 2 (protocol 1.1) appends the calibration fields 1.1 added after boot_count; a layout 1
+// record (written by older firmware) still loads, with those fields at their defaults.
+inline constexpr std::uint8_t kParamsLayoutVersion = 2;
+inline constexpr std::size_t kParamsRecordSizeV1 = 1 + 12 + 1 + 4 + 4 + 3 + 4 + 112 + 4;  // 145
+inline constexpr std::size_t kParamsRecordSize = kParamsRecordSizeV1 + 9 * 4 + 9 * 4 + 3 * 4 + 3 * 4 + 4;  // 245
+// Serialise into `out` (kParamsRecordSize bytes, the current layout).
 void serialize_params(const Params& params, std::uint8_t* out);
-// Parse a stored record. False (and `out` untouched) on a wrong size, layout or invalid field.
+// Parse a stored record of layout 2 or 1. False (and `out` untouched) on a size that does not
+// match its layout, an unknown layout or an invalid field.
 bool deserialize_params(const std::uint8_t* data, std::size_t size, Params& out);
 // Every field within what the hardware and the protocol accept (finite calibration, known codes).
 bool params_valid(const Params& params);
+// Finite, within the sensors' ranges; the 1.1 matrices near identity (acc 0.1, gyro 0.2 per
+// element), tempcos bounded (acc 0.05 m/s²/°C, gyro 0.01 rad/s/°C), reference −60..125 °C: the
+// limits of the host's fusion::sanity_problems().
 bool calibration_valid(const protocol::CalibrationModel& model);
 
 }  // namespace compass::core::device
