@@ -13,8 +13,15 @@ protocol::CalibrationModel to_protocol(const CalibrationModel& c) {
     w.gyro_bias_rad_s[i] = float(c.gyro_bias_rad_s[i]);
     w.acc_bias_m_s2[i] = float(c.acc_bias_m_s2[i]);
     w.acc_scale[i] = float(c.acc_scale[i]);
-    for (int k = 0; k < 3; ++k) w.soft_iron[i * 3 + k] = float(c.mag_soft_iron[i][k]);
+    w.acc_bias_tempco_m_s2_per_c[i] = float(c.acc_bias_tempco_m_s2_per_c[i]);
+    w.gyro_bias_tempco_rad_s_per_c[i] = float(c.gyro_bias_tempco_rad_s_per_c[i]);
+    for (int k = 0; k < 3; ++k) {
+      w.soft_iron[i * 3 + k] = float(c.mag_soft_iron[i][k]);
+      w.acc_misalignment[i * 3 + k] = float(c.acc_misalignment[i][k]);
+      w.gyro_matrix[i * 3 + k] = float(c.gyro_matrix[i][k]);
+    }
   }
+  w.reference_temperature_c = float(c.reference_temperature_c);
   Eigen::Matrix3d r;
   for (int i = 0; i < 3; ++i)
     for (int k = 0; k < 3; ++k) r(i, k) = c.mag_to_imu[i][k];
@@ -38,8 +45,15 @@ CalibrationModel from_protocol(const protocol::CalibrationModel& w) {
     c.gyro_bias_rad_s[i] = w.gyro_bias_rad_s[i];
     c.acc_bias_m_s2[i] = w.acc_bias_m_s2[i];
     c.acc_scale[i] = w.acc_scale[i];
-    for (int k = 0; k < 3; ++k) c.mag_soft_iron[i][k] = w.soft_iron[i * 3 + k];
+    c.acc_bias_tempco_m_s2_per_c[i] = w.acc_bias_tempco_m_s2_per_c[i];
+    c.gyro_bias_tempco_rad_s_per_c[i] = w.gyro_bias_tempco_rad_s_per_c[i];
+    for (int k = 0; k < 3; ++k) {
+      c.mag_soft_iron[i][k] = w.soft_iron[i * 3 + k];
+      c.acc_misalignment[i][k] = w.acc_misalignment[i * 3 + k];
+      c.gyro_matrix[i][k] = w.gyro_matrix[i * 3 + k];
+    }
   }
+  c.reference_temperature_c = w.reference_temperature_c;
   const Eigen::Quaterniond q(w.mag_to_imu_wxyz[0], w.mag_to_imu_wxyz[1], w.mag_to_imu_wxyz[2],
                              w.mag_to_imu_wxyz[3]);
   const double n = q.norm();

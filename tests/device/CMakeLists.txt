@@ -4,3 +4,4 @@ compass_gtest(NAME test_device SOURCES test_device.cpp LIBS compass_device compa
 compass_gtest(NAME test_thesis_closed_form SOURCES test_thesis_closed_form.cpp LIBS compass_thesis compass_sim_models)
 compass_gtest(NAME test_device_attitude SOURCES test_device_attitude.cpp LIBS compass_device compass_sim_models)
 compass_gtest(NAME test_device_calibrated SOURCES test_device_calibrated.cpp LIBS compass_device compass_sim_models)
+compass_gtest(NAME test_calibration_apply SOURCES test_calibration_apply.cpp LIBS compass_device compass_fusion)
