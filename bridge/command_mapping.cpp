@@ -13,6 +13,20 @@ bool all_finite(const double (&v)[N]) {
   return true;
 }
 
+template <size_t N>
+bool all_zero(const double (&v)[N]) {
+  for (double x : v)
+    if (x != 0.0) return false;
+  return true;
+}
+
+// Per-element distance from identity of a row-major 3x3 matrix.
+bool near_identity(const double (&m)[9], double tolerance) {
+  for (int i = 0; i < 9; ++i)
+    if (!(std::fabs(m[i] - (i % 4 == 0 ? 1.0 : 0.0)) <= tolerance)) return false;
+  return true;
+}
+
 }  // namespace
 
 std::optional<protocol::CalibrationModel> calibration_from_request(const compass_msg_CommandRequest& r,
@@ -31,6 +45,23 @@ std::optional<protocol::CalibrationModel> calibration_from_request(const compass
   if (!(r.coverage >= 0.0 && r.coverage <= 1.0)) return fail("coverage is not within 0..1");
   for (double s : r.accel_scale)
     if (!(s > 0.5 && s < 2.0)) return fail("accel_scale outside 0.5..2");
+  // Protocol 1.1 terms. A client written before them leaves them zero: an all-zero matrix means
+  // identity, and zero tempcos with reference 0 mean the default reference (nothing to apply).
+  if (!all_finite(r.accel_misalignment) || !all_finite(r.gyro_matrix) || !all_finite(r.accel_bias_tempco_m_s2_per_c) ||
+      !all_finite(r.gyro_bias_tempco_rad_s_per_c) || !std::isfinite(r.reference_temperature_c))
+    return fail("calibration model has a non-finite value");
+  const bool acc_m_unset = all_zero(r.accel_misalignment), gyro_m_unset = all_zero(r.gyro_matrix);
+  if (!acc_m_unset && !near_identity(r.accel_misalignment, 0.1))
+    return fail("accel_misalignment beyond 0.1 of identity");
+  if (!gyro_m_unset && !near_identity(r.gyro_matrix, 0.2)) return fail("gyro_matrix beyond 0.2 of identity");
+  for (double k : r.accel_bias_tempco_m_s2_per_c)
+    if (std::fabs(k) > 0.05) return fail("accel_bias_tempco beyond 0.05 m/s^2/C");
+  for (double k : r.gyro_bias_tempco_rad_s_per_c)
+    if (std::fabs(k) > 0.01) return fail("gyro_bias_tempco beyond 0.01 rad/s/C");
+  const bool tempco_unset = all_zero(r.accel_bias_tempco_m_s2_per_c) && all_zero(r.gyro_bias_tempco_rad_s_per_c);
+  const bool reference_unset = tempco_unset && r.reference_temperature_c == 0.0;
+  if (!reference_unset && !(r.reference_temperature_c >= -60.0 && r.reference_temperature_c <= 125.0))
+    return fail("reference_temperature_c outside -60..125");
   protocol::CalibrationModel m;
   m.calibration_id = r.calibration_id;
   for (int i = 0; i < 3; ++i) {
@@ -39,7 +70,16 @@ std::optional<protocol::CalibrationModel> calibration_from_request(const compass
     m.acc_bias_m_s2[i] = static_cast<float>(r.accel_bias_m_s2[i]);
     m.acc_scale[i] = static_cast<float>(r.accel_scale[i]);
   }
-  for (int i = 0; i < 9; ++i) m.soft_iron[i] = static_cast<float>(r.soft_iron[i]);
+  for (int i = 0; i < 9; ++i) {
+    m.soft_iron[i] = static_cast<float>(r.soft_iron[i]);
+    if (!acc_m_unset) m.acc_misalignment[i] = static_cast<float>(r.accel_misalignment[i]);
+    if (!gyro_m_unset) m.gyro_matrix[i] = static_cast<float>(r.gyro_matrix[i]);
+  }
+  for (int i = 0; i < 3; ++i) {
+    m.acc_bias_tempco_m_s2_per_c[i] = static_cast<float>(r.accel_bias_tempco_m_s2_per_c[i]);
+    m.gyro_bias_tempco_rad_s_per_c[i] = static_cast<float>(r.gyro_bias_tempco_rad_s_per_c[i]);
+  }
+  if (!reference_unset) m.reference_temperature_c = static_cast<float>(r.reference_temperature_c);
   for (int i = 0; i < 4; ++i) m.mag_to_imu_wxyz[i] = static_cast<float>(r.mag_to_imu_wxyz[i]);
   m.fit_residual_ut = static_cast<float>(r.fit_residual_ut);  // NaN allowed: "not fitted"
   m.coverage = static_cast<float>(r.coverage);
@@ -55,7 +95,16 @@ void set_calibration_request(const protocol::CalibrationModel& m, compass_msg_Co
     r.accel_bias_m_s2[i] = m.acc_bias_m_s2[i];
     r.accel_scale[i] = m.acc_scale[i];
   }
-  for (int i = 0; i < 9; ++i) r.soft_iron[i] = m.soft_iron[i];
+  for (int i = 0; i < 9; ++i) {
+    r.soft_iron[i] = m.soft_iron[i];
+    r.accel_misalignment[i] = m.acc_misalignment[i];
+    r.gyro_matrix[i] = m.gyro_matrix[i];
+  }
+  for (int i = 0; i < 3; ++i) {
+    r.accel_bias_tempco_m_s2_per_c[i] = m.acc_bias_tempco_m_s2_per_c[i];
+    r.gyro_bias_tempco_rad_s_per_c[i] = m.gyro_bias_tempco_rad_s_per_c[i];
+  }
+  r.reference_temperature_c = m.reference_temperature_c;
   for (int i = 0; i < 4; ++i) r.mag_to_imu_wxyz[i] = m.mag_to_imu_wxyz[i];
   r.fit_residual_ut = m.fit_residual_ut;
   r.coverage = m.coverage;

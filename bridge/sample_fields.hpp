@@ -163,6 +163,11 @@ void for_each_field(const compass_msg_Calibration& s, V&& v) {
   v("accel_scale", s.accel_scale);
   v("fit_residual_ut", s.fit_residual_ut);
   v("coverage", s.coverage);
+  v("accel_misalignment", s.accel_misalignment);
+  v("gyro_matrix", s.gyro_matrix);
+  v("accel_bias_tempco_m_s2_per_c", s.accel_bias_tempco_m_s2_per_c);
+  v("gyro_bias_tempco_rad_s_per_c", s.gyro_bias_tempco_rad_s_per_c);
+  v("reference_temperature_c", s.reference_temperature_c);
 }
 
 template <class V>
@@ -188,6 +193,11 @@ void for_each_field(const compass_msg_CommandRequest& s, V&& v) {
   v("accel_scale", s.accel_scale);
   v("fit_residual_ut", s.fit_residual_ut);
   v("coverage", s.coverage);
+  v("accel_misalignment", s.accel_misalignment);
+  v("gyro_matrix", s.gyro_matrix);
+  v("accel_bias_tempco_m_s2_per_c", s.accel_bias_tempco_m_s2_per_c);
+  v("gyro_bias_tempco_rad_s_per_c", s.gyro_bias_tempco_rad_s_per_c);
+  v("reference_temperature_c", s.reference_temperature_c);
 }
 
 template <class V>

@@ -386,7 +386,16 @@ compass_msg_Calibration SampleMapper::map_calibration(const protocol::Calibratio
     s.accel_bias_m_s2[i] = c.acc_bias_m_s2[i];
     s.accel_scale[i] = c.acc_scale[i];
   }
-  for (int i = 0; i < 9; ++i) s.soft_iron[i] = c.soft_iron[i];
+  for (int i = 0; i < 9; ++i) {
+    s.soft_iron[i] = c.soft_iron[i];
+    s.accel_misalignment[i] = c.acc_misalignment[i];
+    s.gyro_matrix[i] = c.gyro_matrix[i];
+  }
+  for (int i = 0; i < 3; ++i) {
+    s.accel_bias_tempco_m_s2_per_c[i] = c.acc_bias_tempco_m_s2_per_c[i];
+    s.gyro_bias_tempco_rad_s_per_c[i] = c.gyro_bias_tempco_rad_s_per_c[i];
+  }
+  s.reference_temperature_c = c.reference_temperature_c;
   for (int i = 0; i < 4; ++i) s.mag_to_imu_wxyz[i] = c.mag_to_imu_wxyz[i];
   s.fit_residual_ut = c.fit_residual_ut;
   s.coverage = c.coverage;

@@ -227,6 +227,32 @@ TEST(Mapping, CalibrationModelIsAppliedToTheMagnetometer) {
   EXPECT_NEAR(m.field_calibrated_ut[2], 10.0, 1e-5);
 }
 
+TEST(Mapping, CalibrationTopicCarriesTheProtocol11Fields) {
+  Pipeline p;
+  p.one<compass_msg_DeviceInfo>(test_info(), 1);
+  Calibration cal;
+  cal.model.calibration_id = 43;
+  for (int i = 0; i < 9; ++i) {
+    cal.model.acc_misalignment[i] = (i % 4 == 0 ? 1.0f : 0.0f) + 0.001f * float(i);
+    cal.model.gyro_matrix[i] = (i % 4 == 0 ? 1.0f : 0.0f) - 0.002f * float(i);
+  }
+  for (int i = 0; i < 3; ++i) {
+    cal.model.acc_bias_tempco_m_s2_per_c[i] = 0.001f * float(i + 1);
+    cal.model.gyro_bias_tempco_rad_s_per_c[i] = -1e-5f * float(i + 1);
+  }
+  cal.model.reference_temperature_c = 31.5f;
+  auto published = p.one<compass_msg_Calibration>(cal, 2);
+  for (int i = 0; i < 9; ++i) {
+    EXPECT_EQ(published.accel_misalignment[i], double(cal.model.acc_misalignment[i])) << i;
+    EXPECT_EQ(published.gyro_matrix[i], double(cal.model.gyro_matrix[i])) << i;
+  }
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(published.accel_bias_tempco_m_s2_per_c[i], double(cal.model.acc_bias_tempco_m_s2_per_c[i]));
+    EXPECT_EQ(published.gyro_bias_tempco_rad_s_per_c[i], double(cal.model.gyro_bias_tempco_rad_s_per_c[i]));
+  }
+  EXPECT_EQ(published.reference_temperature_c, 31.5);
+}
+
 TEST(Mapping, AttitudeAnglesFollowTheOwnConventions) {
   Pipeline p;
   p.one<compass_msg_DeviceInfo>(test_info(), 1);
@@ -463,6 +489,71 @@ TEST(CommandMapping, SetCalibrationRoundTripsAndRefusesInsaneModels) {
   bad = r;
   bad.kind = compass_msg_REBOOT;
   EXPECT_FALSE(bridge::calibration_from_request(bad, &why));
+}
+
+TEST(CommandMapping, SetCalibrationCarriesTheProtocol11Fields) {
+  protocol::CalibrationModel m;
+  m.calibration_id = 78;
+  for (int i = 0; i < 9; ++i) {
+    m.acc_misalignment[i] = (i % 4 == 0 ? 1.0f : 0.0f) + 0.003f * float(i);
+    m.gyro_matrix[i] = (i % 4 == 0 ? 1.0f : 0.0f) - 0.004f * float(i);
+  }
+  for (int i = 0; i < 3; ++i) {
+    m.acc_bias_tempco_m_s2_per_c[i] = 0.002f * float(i + 1);
+    m.gyro_bias_tempco_rad_s_per_c[i] = -2e-5f * float(i + 1);
+  }
+  m.reference_temperature_c = 18.75f;
+  compass_msg_CommandRequest r{};
+  bridge::set_calibration_request(m, r);
+  std::string why;
+  auto back = bridge::calibration_from_request(r, &why);
+  ASSERT_TRUE(back.has_value()) << why;
+  for (int i = 0; i < 9; ++i) {
+    EXPECT_EQ(back->acc_misalignment[i], m.acc_misalignment[i]) << i;
+    EXPECT_EQ(back->gyro_matrix[i], m.gyro_matrix[i]) << i;
+  }
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(back->acc_bias_tempco_m_s2_per_c[i], m.acc_bias_tempco_m_s2_per_c[i]);
+    EXPECT_EQ(back->gyro_bias_tempco_rad_s_per_c[i], m.gyro_bias_tempco_rad_s_per_c[i]);
+  }
+  EXPECT_EQ(back->reference_temperature_c, 18.75f);
+
+  // A client that knows only the 1.0 fields leaves the new ones zero: identity and 25 °C reach the device.
+  compass_msg_CommandRequest old{};
+  old.kind = compass_msg_SET_CALIBRATION;
+  old.calibration_id = 5;
+  old.soft_iron[0] = old.soft_iron[4] = old.soft_iron[8] = 1;
+  old.mag_to_imu_wxyz[0] = 1;
+  old.accel_scale[0] = old.accel_scale[1] = old.accel_scale[2] = 1;
+  auto legacy = bridge::calibration_from_request(old, &why);
+  ASSERT_TRUE(legacy.has_value()) << why;
+  for (int i = 0; i < 9; ++i) {
+    EXPECT_EQ(legacy->acc_misalignment[i], i % 4 == 0 ? 1.0f : 0.0f) << i;
+    EXPECT_EQ(legacy->gyro_matrix[i], i % 4 == 0 ? 1.0f : 0.0f) << i;
+  }
+  EXPECT_EQ(legacy->reference_temperature_c, 25.0f);
+
+  auto bad = r;
+  bad.gyro_matrix[2] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(bridge::calibration_from_request(bad, &why));
+  EXPECT_EQ(why, "calibration model has a non-finite value");
+  bad = r;
+  bad.accel_misalignment[0] = 1.2;
+  EXPECT_FALSE(bridge::calibration_from_request(bad, &why));
+  EXPECT_EQ(why, "accel_misalignment beyond 0.1 of identity");
+  bad = r;
+  bad.gyro_matrix[4] = -1.0;  // a mirrored axis
+  EXPECT_FALSE(bridge::calibration_from_request(bad, &why));
+  bad = r;
+  bad.accel_bias_tempco_m_s2_per_c[1] = 0.5;
+  EXPECT_FALSE(bridge::calibration_from_request(bad, &why));
+  bad = r;
+  bad.gyro_bias_tempco_rad_s_per_c[0] = 0.02;
+  EXPECT_FALSE(bridge::calibration_from_request(bad, &why));
+  bad = r;
+  bad.reference_temperature_c = 300;
+  EXPECT_FALSE(bridge::calibration_from_request(bad, &why));
+  EXPECT_EQ(why, "reference_temperature_c outside -60..125");
 }
 
 }  // namespace
