@@ -152,7 +152,11 @@ void DevicePipeline::on_message(DeviceSession& session, const protocol::Message&
 void DevicePipeline::on_imu(compass_msg_RawImu& s, std::int64_t host_ns) {
   fusion::Vec3d acc{s.accel_m_s2[0], s.accel_m_s2[1], s.accel_m_s2[2]};
   fusion::Vec3d gyro{s.gyro_rad_s[0], s.gyro_rad_s[1], s.gyro_rad_s[2]};
-  fusion_.feed_imu(s.device_time_us, acc, gyro, s.saturation_flags == 0);
+  // The IMU's own temperature drives the calibration's bias tempcos; without a DEVICE_INFO (no
+  // temperature scale yet) it is unknown, and the biases apply as at their reference temperature.
+  const auto& info = mapper_.device_info();
+  const bool temperature_known = info && info->imu_temp_c_per_count > 0 && std::isfinite(s.temperature_c);
+  fusion_.feed_imu(s.device_time_us, acc, gyro, s.saturation_flags == 0, temperature_known ? s.temperature_c : NAN);
   mounting_.rotate_vector(s.accel_m_s2);
   mounting_.rotate_vector(s.gyro_rad_s);
   publisher_.publish(s);
