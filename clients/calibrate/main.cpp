@@ -39,6 +39,11 @@ nlohmann::json model_json(const compass::fusion::CalibrationModel& m) {
                         {"gyro_bias_rad_s", m.gyro_bias_rad_s},
                         {"accel_bias_m_s2", m.acc_bias_m_s2},
                         {"accel_scale", m.acc_scale},
+                        {"accel_misalignment", w.acc_misalignment},
+                        {"gyro_matrix", w.gyro_matrix},
+                        {"accel_bias_tempco_m_s2_per_c", m.acc_bias_tempco_m_s2_per_c},
+                        {"gyro_bias_tempco_rad_s_per_c", m.gyro_bias_tempco_rad_s_per_c},
+                        {"reference_temperature_c", m.reference_temperature_c},
                         {"fit_residual_ut", m.fit_residual_ut},
                         {"coverage", m.coverage},
                         {"field_strength_ut", m.field_strength_ut}};

@@ -118,7 +118,16 @@ DdsCollectResult collect_over_dds(const DdsCollectSettings& s, Collector& out, c
         w.acc_bias_m_s2[k] = float(c.accel_bias_m_s2[k]);
         w.acc_scale[k] = float(c.accel_scale[k]);
       }
-      for (int k = 0; k < 9; ++k) w.soft_iron[k] = float(c.soft_iron[k]);
+      for (int k = 0; k < 9; ++k) {
+        w.soft_iron[k] = float(c.soft_iron[k]);
+        w.acc_misalignment[k] = float(c.accel_misalignment[k]);
+        w.gyro_matrix[k] = float(c.gyro_matrix[k]);
+      }
+      for (int k = 0; k < 3; ++k) {
+        w.acc_bias_tempco_m_s2_per_c[k] = float(c.accel_bias_tempco_m_s2_per_c[k]);
+        w.gyro_bias_tempco_rad_s_per_c[k] = float(c.gyro_bias_tempco_rad_s_per_c[k]);
+      }
+      w.reference_temperature_c = float(c.reference_temperature_c);
       for (int k = 0; k < 4; ++k) w.mag_to_imu_wxyz[k] = float(c.mag_to_imu_wxyz[k]);
       const fusion::CalibrationModel m = fusion::from_protocol(w);
       if (fusion::sanity_problems(m).empty()) r.in_use = m;  // used for the "before" estimate only

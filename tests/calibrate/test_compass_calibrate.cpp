@@ -85,6 +85,14 @@ TEST(CompassCalibrate, ATumbleFromAFilePassesAndRecoversTheDistortion) {
   std::ifstream m(saved);
   const auto model = nlohmann::json::parse(m);
   EXPECT_EQ(model["calibration_id"], j["model"]["calibration_id"]);
+  // The protocol 1.1 terms are in the saved model under their IDL names (identity/zero here: this
+  // recording's fit does not estimate them).
+  ASSERT_EQ(model["accel_misalignment"].size(), 9u);
+  ASSERT_EQ(model["gyro_matrix"].size(), 9u);
+  ASSERT_EQ(model["accel_bias_tempco_m_s2_per_c"].size(), 3u);
+  ASSERT_EQ(model["gyro_bias_tempco_rad_s_per_c"].size(), 3u);
+  EXPECT_TRUE(model["reference_temperature_c"].is_number());
+  EXPECT_EQ(model["accel_misalignment"], j["model"]["accel_misalignment"]);
   std::remove(file.c_str());
   std::remove(svg.c_str());
   std::remove(saved.c_str());
