@@ -125,6 +125,12 @@ void put_model(Json& j, const CalibrationModel& c) {
   j["acc_scale"] = array_of(c.acc_scale);
   j["fit_residual_ut"] = f(c.fit_residual_ut);
   j["coverage"] = f(c.coverage);
+  // Protocol 1.1 (a 1.0 frame decodes with identity / 0 / 25 here, as the codec fills them in).
+  j["acc_misalignment"] = array_of(c.acc_misalignment);
+  j["gyro_matrix"] = array_of(c.gyro_matrix);
+  j["acc_bias_tempco_m_s2_per_c"] = array_of(c.acc_bias_tempco_m_s2_per_c);
+  j["gyro_bias_tempco_rad_s_per_c"] = array_of(c.gyro_bias_tempco_rad_s_per_c);
+  j["reference_temperature_c"] = f(c.reference_temperature_c);
 }
 
 void put_payload(Json& j, const Message& m, const std::optional<DeviceInfo>& info) {

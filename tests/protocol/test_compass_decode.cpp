@@ -119,10 +119,11 @@ TEST_F(CompassDecode, CountersOnStderrMatchTheLibraryDecoder) {
   EXPECT_EQ(c.at("frames_lost"), want.frames_lost);
   EXPECT_EQ(c.at("skipped_bytes"), 3u);
   EXPECT_EQ(c.at("truncated_tail"), 1u);
-  // The golden file's bad vectors, one each (two short ones).
+  // The golden file's bad vectors, one each (four short ones: SHORT_PAYLOAD, SHORT_FRAME and the
+  // two short CALIBRATION payloads of 1.1).
   EXPECT_EQ(c.at("crc_errors"), 1u);
   EXPECT_EQ(c.at("cobs_errors"), 1u);
-  EXPECT_EQ(c.at("short_frames"), 2u);
+  EXPECT_EQ(c.at("short_frames"), 4u);
   EXPECT_EQ(c.at("unknown_type"), 1u);
   EXPECT_EQ(c.at("bad_version"), 1u);
   EXPECT_EQ(c.size(), 12u);
@@ -150,7 +151,7 @@ TEST_F(CompassDecode, SiValuesOnlyAfterDeviceInfoAndFloatsRoundTrip) {
   };
   std::vector<std::uint8_t> s;
   for (const char* name : {"RAW_IMU", "ATTITUDE", "DEVICE_INFO", "RAW_IMU", "RAW_MAG", "ENVIRONMENT", "ATTITUDE",
-                           "ATTITUDE_EDGE", "CALIBRATION_EDGE"}) {
+                           "ATTITUDE_EDGE", "CALIBRATION_EDGE", "CALIBRATION_MINOR0"}) {
     const auto w = find(name);
     s.insert(s.end(), w.begin(), w.end());
   }
@@ -158,7 +159,7 @@ TEST_F(CompassDecode, SiValuesOnlyAfterDeviceInfoAndFloatsRoundTrip) {
   std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(s.data()), s.size());
   const DecodeRun r = run(path);
   std::filesystem::remove(path);
-  ASSERT_EQ(r.out_lines.size(), 9u);
+  ASSERT_EQ(r.out_lines.size(), 10u);
   std::vector<json> j;
   for (const auto& l : r.out_lines) j.push_back(json::parse(l));
   EXPECT_FALSE(j[0].contains("acc_m_s2"));
@@ -180,6 +181,16 @@ TEST_F(CompassDecode, SiValuesOnlyAfterDeviceInfoAndFloatsRoundTrip) {
   EXPECT_TRUE(j[8]["fit_residual_ut"].is_null());  // NaN
   EXPECT_EQ(static_cast<float>(j[8]["hard_iron_ut"][1].get<double>()), edge.hard_iron_ut[1]);  // denormal
   EXPECT_EQ(static_cast<float>(j[8]["soft_iron"][0].get<double>()), edge.soft_iron[0]);
+  // The 1.1 fields: printed as sent, and a 1.0 frame shows the defaults the codec filled in.
+  EXPECT_EQ(static_cast<float>(j[8]["acc_misalignment"][1].get<double>()), edge.acc_misalignment[1]);
+  EXPECT_TRUE(j[8]["gyro_matrix"][4].is_null());  // NaN
+  EXPECT_EQ(static_cast<float>(j[8]["gyro_bias_tempco_rad_s_per_c"][0].get<double>()), edge.gyro_bias_tempco_rad_s_per_c[0]);
+  EXPECT_EQ(j[9]["proto_minor"], 0);
+  ASSERT_EQ(j[9]["gyro_matrix"].size(), 9u);
+  EXPECT_EQ(j[9]["gyro_matrix"][0].get<double>(), 1.0);
+  EXPECT_EQ(j[9]["gyro_matrix"][1].get<double>(), 0.0);
+  EXPECT_EQ(j[9]["acc_bias_tempco_m_s2_per_c"][2].get<double>(), 0.0);
+  EXPECT_EQ(j[9]["reference_temperature_c"].get<double>(), 25.0);
   // Receiver state is only under recv_* keys: everything else is a pure function of the frame,
   // so the same frame decoded at another offset prints the same non-recv_ fields.
   auto strip = [](json x) {
