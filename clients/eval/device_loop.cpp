@@ -68,7 +68,7 @@ bool run_device_simulation(const SimRunSettings& rs, const std::optional<protoco
   protocol::Decoder decoder;
   protocol::Encoder encoder;
   bool have_info = false;
-  double acc_per_count = 0, gyro_per_count = 0, mag_per_count = 0;
+  double acc_per_count = 0, gyro_per_count = 0, mag_per_count = 0, imu_temp_per_count = 0;
   std::uint64_t last_us = 0;
   bool have_t = false;
   auto unwrap = [&](std::uint32_t t32) {
@@ -89,6 +89,7 @@ bool run_device_simulation(const SimRunSettings& rs, const std::optional<protoco
       acc_per_count = di->acc_m_s2_per_count;
       gyro_per_count = di->gyro_rad_s_per_count;
       mag_per_count = di->mag_ut_per_count;
+      imu_temp_per_count = di->imu_temp_c_per_count;
       have_info = true;
       c.calibration_id_reported = di->calibration_id;
     } else if (const auto* ri = m.get<protocol::RawImu>()) {
@@ -99,6 +100,7 @@ bool run_device_simulation(const SimRunSettings& rs, const std::optional<protoco
         s.acc_m_s2[i] = ri->acc_counts[i] * acc_per_count;
         s.gyro_rad_s[i] = ri->gyro_counts[i] * gyro_per_count;
       }
+      s.temperature_c = imu_temp_per_count > 0 ? ri->temp_counts * imu_temp_per_count : NAN;
       s.saturated = ri->saturation != 0;
       s.truth = truth_at(t);
       ++c.raw_imu;

@@ -58,6 +58,7 @@ bool run_simulation(const SimRunSettings& rs, const std::function<void(const Sim
   const double acc_per_count = 9.80665 / double(imu.acc_counts_per_g());
   const double gyro_per_count = kDeg / double(imu.gyro_counts_per_dps());
   const double mag_per_count = 1.0 / double(mag.counts_per_ut());
+  const double imu_temp_per_count = 1.0 / double(core::drivers::qmi8658c::kTempCountsPerC);  // DEVICE_INFO's
 
   protocol::Encoder encoder;
   protocol::Decoder decoder;
@@ -91,6 +92,7 @@ bool run_simulation(const SimRunSettings& rs, const std::function<void(const Sim
         s.acc_m_s2[i] = ri->acc_counts[i] * acc_per_count;
         s.gyro_rad_s[i] = ri->gyro_counts[i] * gyro_per_count;
       }
+      s.temperature_c = ri->temp_counts * imu_temp_per_count;  // as the host does
       s.saturated = ri->saturation != 0;
       s.truth = pending_truth;
       ++c.imu;

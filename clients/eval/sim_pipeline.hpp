@@ -5,6 +5,7 @@
 // sample carries the simulator's truth for scoring.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -42,6 +43,7 @@ SimTruth to_sim_truth(const sim::Truth& t);
 struct SimImu {
   std::uint64_t t_dev_us{0};      // device time of the data-ready instant (unwrapped)
   fusion::Vec3d acc_m_s2{}, gyro_rad_s{};
+  double temperature_c{NAN};      // IMU die temperature: RAW_IMU temp_counts × imu_temp_c_per_count (NaN = unknown)
   bool saturated{false};
   SimTruth truth{};
 };

@@ -5,6 +5,7 @@
 #include "bridge/fusion/calibration_wire.hpp"
 #include "bridge/fusion/host_fusion.hpp"
 #include "core/ahrs/ahrs.hpp"
+#include "core/device/calibration_apply.hpp"
 #include "core/wmm/wmm.hpp"
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wstringop-overflow"  // GCC 12 false positive, see host_fusion.cpp
@@ -66,7 +67,8 @@ class ThesisPipeline final : public TurntablePipeline {
   double decl_;
 };
 
-// The device: float everywhere, the calibration as the protocol carries it.
+// The device: float everywhere, the calibration as the protocol carries it, applied by the
+// firmware's own code (core/device/calibration_apply.hpp) at the IMU temperature RAW_IMU carries.
 class DevicePipeline final : public TurntablePipeline {
  public:
   explicit DevicePipeline(const PipelineCalibration& c) : cal_(fusion::to_protocol(c.ellipsoid)) {
@@ -75,34 +77,25 @@ class DevicePipeline final : public TurntablePipeline {
                                   float(c.decimal_year), e) == core::wmm::WmmStatus::kOk) {
       decl_ = e.declination_deg;
     }
-    // Rotation matrix of the alignment quaternion, in float.
-    const float w = cal_.mag_to_imu_wxyz[0], x = cal_.mag_to_imu_wxyz[1], y = cal_.mag_to_imu_wxyz[2],
-                z = cal_.mag_to_imu_wxyz[3];
-    r_[0] = 1 - 2 * (y * y + z * z); r_[1] = 2 * (x * y - w * z); r_[2] = 2 * (x * z + w * y);
-    r_[3] = 2 * (x * y + w * z); r_[4] = 1 - 2 * (x * x + z * z); r_[5] = 2 * (y * z - w * x);
-    r_[6] = 2 * (x * z - w * y); r_[7] = 2 * (y * z + w * x); r_[8] = 1 - 2 * (x * x + y * y);
   }
   const char* name() const override { return "device"; }
   void imu(const SimImu& s) override {
     core::EstimatorInput<float> in{};
-    core::Vec3<float> g{}, a{};
-    float* gp[3] = {&g.x, &g.y, &g.z};
-    float* ap[3] = {&a.x, &a.y, &a.z};
-    for (int i = 0; i < 3; ++i) {
-      *gp[i] = float(s.gyro_rad_s[i]) - cal_.gyro_bias_rad_s[i];
-      *ap[i] = cal_.acc_scale[i] * (float(s.acc_m_s2[i]) - cal_.acc_bias_m_s2[i]);
-    }
-    in.gyro_rad_s = {s.t_dev_us, g, true};
-    in.acc_m_s2 = {s.t_dev_us, a, true};
+    const float g_raw[3] = {float(s.gyro_rad_s[0]), float(s.gyro_rad_s[1]), float(s.gyro_rad_s[2])};
+    const float a_raw[3] = {float(s.acc_m_s2[0]), float(s.acc_m_s2[1]), float(s.acc_m_s2[2])};
+    float g[3], a[3];
+    core::device::apply_gyro_calibration(cal_, g_raw, float(s.temperature_c), g);
+    core::device::apply_acc_calibration(cal_, a_raw, float(s.temperature_c), a);
+    in.gyro_rad_s = {s.t_dev_us, {g[0], g[1], g[2]}, true};
+    in.acc_m_s2 = {s.t_dev_us, {a[0], a[1], a[2]}, true};
     in.mag_ut = pending_;
     pending_.valid = false;
     est_.update(in);
   }
   void mag(const SimMag& s) override {
-    float d[3], si[3], out[3];
-    for (int i = 0; i < 3; ++i) d[i] = float(s.mag_ut[i]) - cal_.hard_iron_ut[i];
-    for (int r = 0; r < 3; ++r) si[r] = cal_.soft_iron[3 * r] * d[0] + cal_.soft_iron[3 * r + 1] * d[1] + cal_.soft_iron[3 * r + 2] * d[2];
-    for (int r = 0; r < 3; ++r) out[r] = r_[3 * r] * si[0] + r_[3 * r + 1] * si[1] + r_[3 * r + 2] * si[2];
+    const float raw[3] = {float(s.mag_ut[0]), float(s.mag_ut[1]), float(s.mag_ut[2])};
+    float out[3];
+    core::device::apply_mag_calibration(cal_, raw, out);
     pending_ = {s.t_dev_us, {out[0], out[1], out[2]}, !s.overflow};
   }
   bool attitude(double q[4]) const override {
@@ -115,7 +108,6 @@ class DevicePipeline final : public TurntablePipeline {
 
  private:
   protocol::CalibrationModel cal_;
-  float r_[9]{};
   float decl_{0};
   core::ahrs::Ahrs<float> est_{};
   core::SensorReading<float> pending_{};
@@ -134,7 +126,9 @@ class HostPipeline final : public TurntablePipeline {
     fusion_ = fusion::HostFusion(s);
   }
   const char* name() const override { return "host"; }
-  void imu(const SimImu& s) override { fusion_.feed_imu(s.t_dev_us, s.acc_m_s2, s.gyro_rad_s, !s.saturated); }
+  void imu(const SimImu& s) override {
+    fusion_.feed_imu(s.t_dev_us, s.acc_m_s2, s.gyro_rad_s, !s.saturated, s.temperature_c);
+  }
   void mag(const SimMag& s) override { fusion_.feed_mag(s.t_dev_us, s.mag_ut, !s.overflow); }
   bool attitude(double q[4]) const override {
     const fusion::HostAttitude a = fusion_.attitude();
