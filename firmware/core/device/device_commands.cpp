@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/device/device.hpp"
+#include "core/device/calibration_apply.hpp"
 #include "protocol/profiles.hpp"
 
 namespace compass::core::device {
@@ -126,9 +127,13 @@ void Device::finish_calibration(std::uint64_t now_us) {
       m.fit_residual_ut = NAN;  // min/max is not a fit: no residual
     }
   } else {
+    // The mean at rest is the bias at the current temperature; the model holds it at its reference.
+    const float dt = calibration_temperature_offset_c(m, last_imu_temp_c_);
     for (int i = 0; i < 3; ++i) {
       if (c.gyro_max[i] - c.gyro_min[i] > kMaxGyroSpreadRadS) ok = false;
-      if (c.samples) m.gyro_bias_rad_s[i] = static_cast<float>(c.sum[i] / static_cast<double>(c.samples));
+      if (c.samples)
+        m.gyro_bias_rad_s[i] = static_cast<float>(c.sum[i] / static_cast<double>(c.samples)) -
+                               m.gyro_bias_tempco_rad_s_per_c[i] * dt;
     }
   }
   if (!ok || !calibration_valid(m)) {
