@@ -5,3 +5,4 @@ compass_gtest(NAME test_thesis_closed_form SOURCES test_thesis_closed_form.cpp L
 compass_gtest(NAME test_device_attitude SOURCES test_device_attitude.cpp LIBS compass_device compass_sim_models)
 compass_gtest(NAME test_device_calibrated SOURCES test_device_calibrated.cpp LIBS compass_device compass_sim_models)
 compass_gtest(NAME test_calibration_apply SOURCES test_calibration_apply.cpp LIBS compass_device compass_fusion)
+compass_gtest(NAME test_device_applies_model SOURCES test_device_applies_model.cpp LIBS compass_device compass_sim_models)
