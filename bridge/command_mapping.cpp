@@ -110,4 +110,13 @@ void set_calibration_request(const protocol::CalibrationModel& m, compass_msg_Co
   r.coverage = m.coverage;
 }
 
+bool only_protocol10_terms(const protocol::CalibrationModel& m) {
+  const protocol::CalibrationModel defaults{};
+  for (int i = 0; i < 9; ++i)
+    if (m.acc_misalignment[i] != defaults.acc_misalignment[i] || m.gyro_matrix[i] != defaults.gyro_matrix[i]) return false;
+  for (int i = 0; i < 3; ++i)
+    if (m.acc_bias_tempco_m_s2_per_c[i] != 0.0f || m.gyro_bias_tempco_rad_s_per_c[i] != 0.0f) return false;
+  return true;  // the reference temperature alone changes nothing when the tempcos are zero
+}
+
 }  // namespace compass::bridge

@@ -19,4 +19,8 @@ std::optional<protocol::CalibrationModel> calibration_from_request(const compass
 // Fills the SET_CALIBRATION members of a request (kind set too) from a model.
 void set_calibration_request(const protocol::CalibrationModel& model, compass_msg_CommandRequest& request);
 
+// True when the model's protocol 1.1 terms are all at their defaults (identity matrices, zero
+// tempcos), i.e. a 1.0 device applies the whole of it.
+bool only_protocol10_terms(const protocol::CalibrationModel& model);
+
 }  // namespace compass::bridge

@@ -396,6 +396,12 @@ void Daemon::on_command_requests() {
           protocol::SetCalibration sc{};
           sc.model = *model;
           m = protocol::make_message(sc);
+          // A 1.0 device ignores the 1.1 terms (trailing bytes to it) and applies the diagonal part;
+          // its CALIBRATION echo then carries the defaults, so host fusion stays consistent with it.
+          const auto& info = dev->session->device_info();
+          if (info && info->proto_minor < 1 && !bridge::only_protocol10_terms(*model))
+            spdlog::warn("{}: device speaks protocol {}.{}: it will ignore calibration {:08x}'s misalignment, gyro "
+                         "matrix and tempcos", device_id, info->proto_major, info->proto_minor, model->calibration_id);
         } else {
           invalid = "calibration model refused: " + why;
         }

@@ -532,6 +532,11 @@ TEST(CommandMapping, SetCalibrationCarriesTheProtocol11Fields) {
     EXPECT_EQ(legacy->gyro_matrix[i], i % 4 == 0 ? 1.0f : 0.0f) << i;
   }
   EXPECT_EQ(legacy->reference_temperature_c, 25.0f);
+  EXPECT_TRUE(bridge::only_protocol10_terms(*legacy));
+  EXPECT_FALSE(bridge::only_protocol10_terms(*back));
+  protocol::CalibrationModel tempco_only{};
+  tempco_only.acc_bias_tempco_m_s2_per_c[1] = 0.001f;
+  EXPECT_FALSE(bridge::only_protocol10_terms(tempco_only));
 
   auto bad = r;
   bad.gyro_matrix[2] = std::numeric_limits<double>::quiet_NaN();
