@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "bridge/fusion/calibration_model.hpp"
 #include "bridge/fusion/calibration_wire.hpp"
@@ -78,6 +79,7 @@ TEST(CalibrationApply, DeviceEqualsHostWithinFloatPrecision) {
   const fusion::Vec3d gyros[] = {{0.01, -0.02, 0.5}, {-3.0, 1.5, 0.2}, {0.0, 0.0, 0.0}};
   const fusion::Vec3d mags[] = {{20.0, 5.0, -40.0}, {-35.0, 12.0, 18.0}, {0.0, -50.0, 3.0}};
   int checked = 0;
+  double worst_acc = 0, worst_gyro = 0, worst_mag = 0;
   for (double t : {-10.0, 23.5, 48.25, double(NAN)}) {
     for (int s = 0; s < 3; ++s) {
       const float af[3] = {float(accs[s][0]), float(accs[s][1]), float(accs[s][2])};
@@ -94,11 +96,16 @@ TEST(CalibrationApply, DeviceEqualsHostWithinFloatPrecision) {
         EXPECT_NEAR(ad[i], ah[i], rel_tol(ah[i])) << "acc t=" << t << " s=" << s << " i=" << i;
         EXPECT_NEAR(gd[i], gh[i], rel_tol(gh[i])) << "gyro t=" << t << " s=" << s << " i=" << i;
         EXPECT_NEAR(md[i], mh[i], 1e-5f * 60) << "mag s=" << s << " i=" << i;
+        worst_acc = std::fmax(worst_acc, std::abs(ad[i] - ah[i]));
+        worst_gyro = std::fmax(worst_gyro, std::abs(gd[i] - gh[i]));
+        worst_mag = std::fmax(worst_mag, std::abs(md[i] - mh[i]));
         ++checked;
       }
     }
   }
   EXPECT_EQ(checked, 36);
+  std::printf("device (float) - host (double): max |d| acc %.2e m/s^2, gyro %.2e rad/s, mag %.2e uT\n", worst_acc,
+              worst_gyro, worst_mag);
 }
 
 // The terms really act: the same sample at two temperatures, and a model without the 1.1 terms,
