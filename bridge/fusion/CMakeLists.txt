@@ -10,7 +10,8 @@ add_library(compass_fusion STATIC
   imu_calibration.cpp
   mag_fit.cpp
   simple_ahrs.cpp
-  sphere_coverage.cpp)
+  sphere_coverage.cpp
+  thermal_fit.cpp)
 target_include_directories(compass_fusion PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(compass_fusion PUBLIC compass_core_headers compass_protocol compass_ahrs compass_thesis compass_wmm
                       Eigen3::Eigen)

@@ -5,3 +5,4 @@ compass_gtest(NAME test_alignment SOURCES test_alignment.cpp LIBS compass_fusion
 compass_gtest(NAME test_imu_calibration SOURCES test_imu_calibration.cpp LIBS compass_fusion LABELS unit)
 compass_gtest(NAME test_calibration_procedure SOURCES test_calibration_procedure.cpp LIBS compass_fusion LABELS unit)
 compass_gtest(NAME test_sphere_coverage SOURCES test_sphere_coverage.cpp LIBS compass_fusion LABELS unit)
+compass_gtest(NAME test_thermal_fit SOURCES test_thermal_fit.cpp LIBS compass_fusion LABELS unit)
