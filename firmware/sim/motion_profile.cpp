@@ -15,9 +15,13 @@ constexpr NamedProfile kProfiles[] = {
     {"static12", ProfileId::kStatic12},       {"dynamic12", ProfileId::kDynamic12},
     {"stability60", ProfileId::kStability60}, {"tempsweep", ProfileId::kTempSweep},
     {"calibration", ProfileId::kCalibration}, {"random", ProfileId::kRandom},
+    {"thermal", ProfileId::kThermal},
 };
 constexpr std::uint32_t kRandomWaypoints = 0x7FFFFFFF;  // effectively endless
 constexpr double kRandomSlot_s = 4.0;
+// thermal: three waypoints per temperature step (level, upside down, level again).
+constexpr std::uint32_t kThermalSteps = 9;
+constexpr double kThermalFirst_c = -30.0, kThermalStep_c = 10.0;
 
 // The 36 static/dynamic positions: 12 headings, 12 rolls, 12 pitches.
 Q4 twelve_position(std::uint32_t k) {
@@ -71,6 +75,7 @@ std::uint32_t MotionProfile::waypoint_count() const {
     case ProfileId::kTempSweep: return 7;
     case ProfileId::kCalibration: return 40;
     case ProfileId::kRandom: return kRandomWaypoints;
+    case ProfileId::kThermal: return 3 * kThermalSteps;
   }
   return 1;
 }
@@ -89,6 +94,10 @@ MotionProfile::Waypoint MotionProfile::waypoint(std::uint32_t k) const {
       w.q = random_orientation(0xCA11B2A7E5ull, k);
       break;
     case ProfileId::kRandom: w.q = random_orientation(seed_, k); break;
+    case ProfileId::kThermal:
+      w.temperature_c = kThermalFirst_c + kThermalStep_c * (k / 3);
+      if (k % 3 == 1) w.q = from_heading_pitch_roll(0, 0, kPi);  // upside down: roll 180°
+      break;
   }
   return w;
 }
@@ -111,6 +120,10 @@ MotionProfile::Slot MotionProfile::slot(std::uint32_t k) const {
       const double move = rng.uniform(1.0, 3.5);
       return {kRandomSlot_s - move, move, false};
     }
+    case ProfileId::kThermal:
+      // Level hold, flip, upside-down hold, flip back, ramp (the last ramp returns to the start).
+      if (k % 3 == 2) return {0.0, 60.0, false};
+      return {90.0, 4.0, false};
   }
   return {1.0, 0.0, false};
 }

@@ -7,6 +7,9 @@
 //   tempsweep    still and level while the temperature steps −20..40 °C by 10 °C (60 s ramp, 120 s hold).
 //   calibration  a 60 s tumble through 40 fixed, well-spread orientations (the same for every unit).
 //   random       seeded tumbles: a uniformly random orientation every 4 s, reached in 1..3.5 s.
+//   thermal      a chamber run for the temperature calibration: at -30..50 °C in 10 °C steps, 90 s
+//                level, a 4 s flip, 90 s upside down (body z down: z's bias tempco apart from its
+//                sensitivity's), a 4 s flip back, then a 60 s ramp to the next step, still and level.
 // Every segment is computed from its index alone (random access), so models may look at any time.
 #pragma once
 
@@ -16,7 +19,8 @@
 
 namespace compass::sim {
 
-enum class ProfileId : std::uint8_t { kStatic12, kDynamic12, kStability60, kTempSweep, kCalibration, kRandom };
+enum class ProfileId : std::uint8_t { kStatic12, kDynamic12, kStability60, kTempSweep, kCalibration, kRandom,
+                                       kThermal };
 
 // Parse a profile name; false if unknown.
 bool parse_profile(const char* name, ProfileId& out);
