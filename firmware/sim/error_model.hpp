@@ -48,6 +48,10 @@ struct ErrorSpec {
   MagErrorSpec mag{};
   BaroErrorSpec baro{};
   bool ideal{false};  // no errors and no noise at all (tests of exact scaling)
+  // Which noise realisation the unit's chip models draw (0: the unit's own, as before). The drawn
+  // errors depend on the seed alone, so a calibration run and a test run of the same unit can be
+  // given independent noise.
+  std::uint32_t noise_realisation{0};
 };
 
 // One unit's drawn errors. Apply functions take true body-frame values.

@@ -39,6 +39,7 @@ class SimCompass {
 
  private:
   static DeviceErrors draw_errors(const SimCompassSettings& settings);
+  static std::uint64_t noise_seed(const SimCompassSettings& settings);
   World world_;
   DeviceErrors errors_;
   Qmi8658cModel imu_;
