@@ -14,3 +14,6 @@ target_sources(compass-eval PRIVATE sim_pipeline.cpp turntable_pipelines.cpp dev
 target_link_libraries(compass-eval PRIVATE compass_fusion compass_sim_models compass_core_drivers compass_device)
 # The sim models are built without RTTI: UBSan's vptr check must not look for their typeinfo.
 set_source_files_properties(sim_pipeline.cpp device_loop.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
+# Temperature calibration of the simulated unit (h-thermal); it reads the models' drawn errors.
+target_sources(compass-eval PRIVATE thermal_calibration.cpp)
+set_source_files_properties(thermal_calibration.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
