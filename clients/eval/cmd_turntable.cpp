@@ -26,6 +26,7 @@
 #include "sim_pipeline.hpp"
 #include "device_loop.hpp"
 #include "turntable_pipelines.hpp"
+#include "thermal_calibration.hpp"
 #include "bridge/fusion/calibration_wire.hpp"
 #include "core/estimator.hpp"
 
@@ -98,12 +99,13 @@ struct Options {
   int repetitions{-1};
   bool json{false};
   bool firmware{true};  // the real firmware core under the models (false: drivers only, device emulated)
+  bool thermal{true};   // tempsweep: the chamber's temperature calibration first (--no-thermal: without)
   sim::ErrorSpec errors{};
 };
 
 int usage_error(const char* msg, const char* arg = "") {
   std::fprintf(stderr, "compass-eval turntable: %s%s\nusage: compass-eval turntable --profile "
-               "static12|dynamic12|stability60|tempsweep [--seed S] [--repetitions N] [--json] [--pipeline firmware|models] [--without ERROR]...\n",
+               "static12|dynamic12|stability60|tempsweep [--seed S] [--repetitions N] [--json] [--pipeline firmware|models] [--no-thermal] [--without ERROR]...\n",
                msg, arg);
   return 2;
 }
@@ -134,6 +136,8 @@ int run_turntable(std::span<char* const> args) {
         return usage_error("--repetitions needs 1..1000, not ", args[i]);
     } else if (a == "--without" && has_value) {
       if (!disable_error(o.errors, args[++i])) return usage_error("unknown error source ", args[i]);
+    } else if (a == "--no-thermal") {
+      o.thermal = false;
     } else if (a == "--pipeline" && has_value) {
       const std::string_view v = args[++i];
       if (v == "firmware") o.firmware = true;
@@ -184,6 +188,31 @@ int run_turntable(std::span<char* const> args) {
   pc.longitude_deg = env.longitude_deg;
   pc.height_m = env.altitude_m;
   pc.decimal_year = env.decimal_year;
+  // tempsweep: the unit's temperature calibration in the chamber first (h-thermal), for device and
+  // host; the thesis pipeline had none. The tumble above is done at ambient: the reference.
+  if (o.thermal && o.profile == sim::ProfileId::kTempSweep) {
+    ThermalCalibration tc;
+    if (!run_thermal_calibration(o.seed, o.errors, env, firmware, env.ambient_temperature_c, tc, error)) {
+      std::fprintf(stderr, "compass-eval turntable: %s\n", error.c_str());
+      return 1;
+    }
+    if (!tc.fit.pass) {
+      std::fprintf(stderr, "compass-eval turntable: the temperature calibration failed its quality check:\n");
+      for (const auto& r : tc.fit.reasons) std::fprintf(stderr, "  %s\n", r.c_str());
+      return 1;
+    }
+    pc.ellipsoid = fusion::with_thermal_fit(pc.ellipsoid, tc.fit);
+    if (!o.json)
+      std::printf("temperature calibration %08x: %zu rests over %.0f C, tempco acc %.3f %.3f %.3f mg/C, "
+                  "gyro %.4f %.4f %.4f deg/s/C (reference %.1f C)\n",
+                  pc.ellipsoid.id, tc.fit.quality.rests, tc.fit.quality.span_c,
+                  pc.ellipsoid.acc_bias_tempco_m_s2_per_c[0] / 9.80665e-3,
+                  pc.ellipsoid.acc_bias_tempco_m_s2_per_c[1] / 9.80665e-3,
+                  pc.ellipsoid.acc_bias_tempco_m_s2_per_c[2] / 9.80665e-3,
+                  pc.ellipsoid.gyro_bias_tempco_rad_s_per_c[0] * 57.29577951308232,
+                  pc.ellipsoid.gyro_bias_tempco_rad_s_per_c[1] * 57.29577951308232,
+                  pc.ellipsoid.gyro_bias_tempco_rad_s_per_c[2] * 57.29577951308232, pc.ellipsoid.reference_temperature_c);
+  }
 
   std::unique_ptr<TurntablePipeline> pipes[3] = {
       make_thesis_pipeline(pc, o.profile == sim::ProfileId::kDynamic12 ? ThesisFlavour::kGyroIntegration
@@ -330,15 +359,15 @@ int run_turntable(std::span<char* const> args) {
   rs.errors = o.errors;
   rs.environment = env;
   DeviceLoopCounters dc{};
-  const bool ran = firmware ? run_device_simulation(rs, fusion::to_protocol(el.model), on_imu, on_mag, on_attitude, &dc, error)
+  const bool ran = firmware ? run_device_simulation(rs, fusion::to_protocol(pc.ellipsoid), on_imu, on_mag, on_attitude, &dc, error)
                             : run_simulation(rs, on_imu, on_mag, nullptr, error);
   if (!ran) {
     std::fprintf(stderr, "compass-eval turntable: %s\n", error.c_str());
     return 1;
   }
-  if (firmware && dc.calibration_id_reported != el.model.id) {
+  if (firmware && dc.calibration_id_reported != pc.ellipsoid.id) {
     std::fprintf(stderr, "compass-eval turntable: the device reports calibration %08x, not the %08x sent\n",
-                 dc.calibration_id_reported, el.model.id);
+                 dc.calibration_id_reported, pc.ellipsoid.id);
     return 1;
   }
   for (int p = 0; p < 3; ++p) flush_window(p);
@@ -481,7 +510,7 @@ int run_turntable(std::span<char* const> args) {
 
 COMPASS_EVAL_COMMAND(turntable,
                      "--profile static12|dynamic12|stability60|tempsweep [--seed S] [--repetitions N] [--json] "
-                     "[--pipeline firmware|models] [--without ERROR_SOURCE]...",
+                     "[--pipeline firmware|models] [--no-thermal] [--without ERROR_SOURCE]...",
                      run_turntable);
 
 }  // namespace compass::eval
