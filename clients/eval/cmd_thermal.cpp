@@ -1,9 +1,12 @@
-// compass-eval thermal [--seed S] [--json] [--pipeline firmware|models] [--without ERROR_SOURCE]...
+// compass-eval thermal [--seed S] [--json] [--pipeline firmware|models] [--noise-realisation N]
+//                     [--without ERROR_SOURCE]...
 // The temperature calibration of one simulated unit in a climate chamber (the `thermal` profile:
 // level and upside-down holds at -30..50 °C): the soaked rests found in the data, the fitted
 // accelerometer and gyroscope bias tempcos per axis beside the unit's true ones, the fit's quality
 // (residuals, span, rests, the quadratic check) and its pass/fail with reasons. Reference
-// temperature: the ambient one the tumble calibration is done at. Exit 0 when the fit passes.
+// temperature: the ambient one the tumble calibration is done at. --noise-realisation: the chamber
+// run's noise (default 1, the one `turntable --profile tempsweep` calibrates with; the test itself
+// runs 0). Exit 0 when the fit passes.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -26,7 +29,7 @@ constexpr const char* kAxis[3] = {"x", "y", "z"};
 int usage_error(const char* msg, const char* arg = "") {
   std::fprintf(stderr,
                "compass-eval thermal: %s%s\nusage: compass-eval thermal [--seed S] [--json] [--pipeline firmware|models] "
-               "[--without ERROR]...\n",
+               "[--noise-realisation N] [--without ERROR]...\n",
                msg, arg);
   return 2;
 }
@@ -35,6 +38,7 @@ int run_thermal(std::span<char* const> args) {
   std::uint64_t seed = 1;
   bool json = false, firmware = true;
   sim::ErrorSpec errors{};
+  errors.noise_realisation = chamber_noise_realisation(0);  // as before a turntable test run
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string_view a = args[i];
     const bool has_value = i + 1 < args.size();
@@ -44,6 +48,12 @@ int run_thermal(std::span<char* const> args) {
       char* end = nullptr;
       seed = std::strtoull(args[++i], &end, 10);
       if (end == args[i] || *end != '\0') return usage_error("--seed needs a non-negative integer, not ", args[i]);
+    } else if (a == "--noise-realisation" && has_value) {
+      char* end = nullptr;
+      const unsigned long n = std::strtoul(args[++i], &end, 10);
+      if (end == args[i] || *end != '\0' || n > 0xFFFFFFFFul)
+        return usage_error("--noise-realisation needs a non-negative integer, not ", args[i]);
+      errors.noise_realisation = std::uint32_t(n);
     } else if (a == "--without" && has_value) {
       if (!disable_error(errors, args[++i])) return usage_error("unknown error source ", args[i]);
     } else if (a == "--pipeline" && has_value) {
@@ -94,6 +104,7 @@ int run_thermal(std::span<char* const> args) {
       std::printf("%s\n", row.dump().c_str());
     }
     nlohmann::json summary{{"summary", true},          {"seed", seed},
+                           {"noise_realisation", errors.noise_realisation},
                            {"pass", f.pass},           {"reasons", f.reasons},
                            {"warnings", f.warnings},   {"reference_temperature_c", f.reference_temperature_c},
                            {"rests", q.rests},         {"rests_ignored", q.rests_ignored},
@@ -131,7 +142,9 @@ int run_thermal(std::span<char* const> args) {
 
 }  // namespace
 
-COMPASS_EVAL_COMMAND(thermal, "[--seed S] [--json] [--pipeline firmware|models] [--without ERROR_SOURCE]...",
+COMPASS_EVAL_COMMAND(thermal,
+                     "[--seed S] [--json] [--pipeline firmware|models] [--noise-realisation N] "
+                     "[--without ERROR_SOURCE]...",
                      run_thermal);
 
 }  // namespace compass::eval

@@ -192,7 +192,9 @@ int run_turntable(std::span<char* const> args) {
   // host; the thesis pipeline had none. The tumble above is done at ambient: the reference.
   if (o.thermal && o.profile == sim::ProfileId::kTempSweep) {
     ThermalCalibration tc;
-    if (!run_thermal_calibration(o.seed, o.errors, env, firmware, env.ambient_temperature_c, tc, error)) {
+    sim::ErrorSpec chamber = o.errors;  // the same unit, its own noise
+    chamber.noise_realisation = chamber_noise_realisation(o.errors.noise_realisation);
+    if (!run_thermal_calibration(o.seed, chamber, env, firmware, env.ambient_temperature_c, tc, error)) {
       std::fprintf(stderr, "compass-eval turntable: %s\n", error.c_str());
       return 1;
     }

@@ -27,8 +27,6 @@ bool run_thermal_calibration(std::uint64_t seed, const sim::ErrorSpec& errors, c
   rs.profile = sim::ProfileId::kThermal;
   rs.seed = seed;
   rs.errors = errors;
-  // Another noise realisation than the test run's (which uses errors.noise_realisation).
-  rs.errors.noise_realisation = errors.noise_realisation + 1;
   rs.environment = env;
   const sim::MotionProfile profile(rs.profile, seed, env.ambient_temperature_c);
   rs.duration_s = profile.cycle_s() - 60.0;  // one pass, without the final ramp back to the start

@@ -24,7 +24,13 @@ struct ThermalCalibration {
   fusion::Vec3d true_acc_tempco_m_s2_per_c{}, true_gyro_tempco_rad_s_per_c{};
 };
 
+// The chamber run's noise realisation for a test run that uses `test_noise_realisation`.
+inline std::uint32_t chamber_noise_realisation(std::uint32_t test_noise_realisation) {
+  return test_noise_realisation + 1;
+}
+
 // reference_temperature_c: the temperature the unit's other calibration (the tumble) was done at.
+// errors.noise_realisation is the chamber run's (see chamber_noise_realisation).
 bool run_thermal_calibration(std::uint64_t seed, const sim::ErrorSpec& errors, const sim::EnvironmentSettings& env,
                              bool firmware, double reference_temperature_c, ThermalCalibration& out,
                              std::string& error);

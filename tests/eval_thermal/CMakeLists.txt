@@ -1,0 +1,4 @@
+# compass-eval thermal: the simulated unit's chamber calibration (h-thermal). Runs the real executable.
+compass_gtest(NAME test_eval_thermal SOURCES test_eval_thermal.cpp LIBS nlohmann_json::nlohmann_json
+              LABELS integration)
+add_dependencies(test_eval_thermal compass-eval)
