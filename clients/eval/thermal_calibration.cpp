@@ -1,6 +1,5 @@
 #include "thermal_calibration.hpp"
 
-#include <cmath>
 #include <optional>
 
 #include "device_loop.hpp"
@@ -10,15 +9,6 @@
 #include "sim_pipeline.hpp"
 
 namespace compass::eval {
-namespace {
-
-// The IMU's temperature reading of a sample. SimImu does not carry the decoded TEMP register yet
-// (h-calwire adds it); the QMI8658C model writes the true temperature at 1/256 °C, so the reading
-// is the truth rounded to that step.
-double imu_temperature_c(const SimImu& s) { return std::round(s.truth.temperature_c * 256.0) / 256.0; }
-
-}  // namespace
-
 bool run_thermal_calibration(std::uint64_t seed, const sim::ErrorSpec& errors, const sim::EnvironmentSettings& env,
                              bool firmware, double reference_temperature_c, ThermalCalibration& out,
                              std::string& error) {
@@ -40,7 +30,7 @@ bool run_thermal_calibration(std::uint64_t seed, const sim::ErrorSpec& errors, c
     t.time_us = s.t_dev_us;
     t.acc_m_s2 = s.acc_m_s2;
     t.gyro_rad_s = s.gyro_rad_s;
-    t.temperature_c = imu_temperature_c(s);
+    t.temperature_c = s.temperature_c;  // the IMU's TEMP register as the host decodes it (NaN: none)
     samples.push_back(t);
   };
   auto on_mag = [](const SimMag&) {};
