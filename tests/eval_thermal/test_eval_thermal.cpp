@@ -2,51 +2,17 @@
 // tempcos, and another noise realisation of the same unit gives other noise but the same unit.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-
-#include <array>
 #include <cmath>
-#include <cstdio>
-#include <nlohmann/json.hpp>
 #include <string>
-#include <vector>
+
+#include "eval_run.hpp"
 
 namespace {
 
 constexpr double kMg = 9.80665e-3;
 constexpr double kDps = 3.14159265358979323846 / 180.0;
-
-struct EvalRun {
-  int status{-1};
-  std::vector<nlohmann::json> rests, axes;
-  nlohmann::json summary;
-};
-
-EvalRun run(const std::string& args) {
-  EvalRun r;
-  const std::string cmd = std::string(COMPASS_BIN_DIR) + "/compass-eval " + args;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  std::string all;
-  while (fgets(buf.data(), int(buf.size()), p)) all += buf.data();
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  std::size_t pos = 0;
-  while (pos < all.size()) {
-    const std::size_t nl = all.find('\n', pos);
-    const std::string l = all.substr(pos, nl == std::string::npos ? std::string::npos : nl - pos);
-    if (!l.empty()) {
-      const auto j = nlohmann::json::parse(l);
-      if (j.contains("summary")) r.summary = j;
-      else if (j.contains("rest")) r.rests.push_back(j);
-      else r.axes.push_back(j);
-    }
-    if (nl == std::string::npos) break;
-    pos = nl + 1;
-  }
-  return r;
-}
+using eval_thermal::EvalRun;
+using eval_thermal::run;
 
 }  // namespace
 
