@@ -259,3 +259,22 @@ TEST(ThermalFit, FittedModelRemovesTheDriftThroughApplyAcc) {
     for (int a = 0; a < 3; ++a) EXPECT_LT(std::abs(g[a]), 0.002 * kDps) << temp;
   }
 }
+
+TEST(ThermalFit, EmptyAndBrokenInputFailsClearly) {
+  EXPECT_TRUE(compass::fusion::find_thermal_rests({}).empty());
+  const ThermalFitResult empty = compass::fusion::fit_thermal({});
+  EXPECT_FALSE(empty.pass);
+  EXPECT_TRUE(has_reason(empty, "no rest with a known orientation"));
+  // A stream without temperature readings has no soaked rests at all.
+  const Unit u;
+  auto stream = chamber_stream(u, {-20, 40}, 0, 0, 1);
+  for (auto& s : stream) s.temperature_c = NAN;
+  EXPECT_TRUE(compass::fusion::find_thermal_rests(stream).empty());
+  // Non-finite rests are counted and left out, not fitted.
+  auto rests = exact_rests(u, kWide);
+  rests[0].acc_mean_m_s2[1] = NAN;
+  const ThermalFitResult r = compass::fusion::fit_thermal(rests);
+  EXPECT_TRUE(r.pass);
+  EXPECT_EQ(r.quality.rests_ignored, 1u);
+  EXPECT_TRUE(std::isfinite(r.acc[1].tempco_per_c));
+}
