@@ -82,7 +82,9 @@ struct ThermalFitSettings {
 // The fit of one axis of one sensor.
 struct ThermalAxisFit {
   double tempco_per_c{0};            // k, unit/°C
-  double tempco_se_per_c{0};         // its standard error (from the residual scatter)
+  double tempco_se_per_c{0};         // its standard error from the residual scatter, taking the rests as
+                                     // independent: a bias that drifts in time (gyro random walk) while the
+                                     // chamber steps up makes it optimistic
   double residual_rms{0};            // RMS of the rests' residuals after the linear fit
   double quadratic_per_c2{0};        // q of the check fit
   double quadratic_t{0};             // q / se(q) (0 when it cannot be estimated)
