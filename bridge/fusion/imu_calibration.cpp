@@ -1,5 +1,6 @@
 #include "bridge/fusion/imu_calibration.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 
@@ -151,6 +152,117 @@ SixFaceResult fit_six_face(const std::vector<Vec3d>& means, double g) {
   }
   r.residual_m_s2 = n ? std::sqrt(ss / double(n)) : 0;
   r.solved = true;
+  return r;
+}
+
+SixFaceFullResult fit_six_face_full(const std::vector<RestPeriod>& rests, const SixFaceFullSettings& s) {
+  SixFaceFullResult r{};
+  const double g = s.gravity_m_s2;
+  const char* names[6] = {"+x", "-x", "+y", "-y", "+z", "-z"};
+  // 1. Which rests are faces: the raw direction within face_tolerance_deg of ±e_i.
+  const double tol = std::sin(s.face_tolerance_deg * M_PI / 180.0);
+  std::vector<int> face(rests.size(), -1);
+  for (std::size_t k = 0; k < rests.size(); ++k) {
+    const Eigen::Vector3d m(rests[k].mean_acc_m_s2[0], rests[k].mean_acc_m_s2[1], rests[k].mean_acc_m_s2[2]);
+    const double n = m.norm();
+    if (n <= 0) continue;
+    int axis = 0;
+    m.cwiseAbs().maxCoeff(&axis);
+    const double off = std::sqrt(std::max(0.0, n * n - m[axis] * m[axis]));
+    if (off <= tol * n) face[k] = 2 * axis + (m[axis] > 0 ? 0 : 1);
+  }
+  // 2. Per face, keep the rests that agree with its longest rest (the deliberate hold).
+  const double spread = std::cos(s.face_spread_deg * M_PI / 180.0);
+  for (int f = 0; f < 6; ++f) {
+    std::size_t best = rests.size();
+    for (std::size_t k = 0; k < rests.size(); ++k)
+      if (face[k] == f && (best == rests.size() || rests[k].duration_s > rests[best].duration_s)) best = k;
+    if (best == rests.size()) continue;
+    const Eigen::Vector3d ref =
+        Eigen::Vector3d(rests[best].mean_acc_m_s2[0], rests[best].mean_acc_m_s2[1], rests[best].mean_acc_m_s2[2]).normalized();
+    for (std::size_t k = 0; k < rests.size(); ++k) {
+      if (face[k] != f) continue;
+      const Eigen::Vector3d d =
+          Eigen::Vector3d(rests[k].mean_acc_m_s2[0], rests[k].mean_acc_m_s2[1], rests[k].mean_acc_m_s2[2]).normalized();
+      if (d.dot(ref) < spread) {
+        face[k] = -2;  // near a face, but not the face hold: neither a face nor a check rest
+        ++r.dropped_rests;
+      } else {
+        ++r.face_rests[f];
+      }
+    }
+  }
+  for (int f = 0; f < 6; ++f)
+    if (r.face_rests[f] == 0) r.missing.emplace_back(names[f]);
+  if (!r.missing.empty()) {
+    std::string list;
+    for (const auto& m : r.missing) list += " " + m;
+    r.reasons.push_back("faces never seen at rest (body axis pointing up):" + list +
+                        "; hold each axis up and down on a level surface for a few seconds");
+    return r;
+  }
+  // 3. Weighted least squares: row k [g u_k^T, 1] P = m_k^T, P = [C^T; b^T] (4x3).
+  std::size_t n_face = 0;
+  for (int f : face) n_face += f >= 0 ? 1 : 0;
+  Eigen::MatrixXd X(long(n_face), 4);
+  Eigen::MatrixXd M(long(n_face), 3);
+  long row = 0;
+  for (std::size_t k = 0; k < rests.size(); ++k) {
+    if (face[k] < 0) continue;
+    const double w = std::sqrt(std::max(rests[k].duration_s, 1e-3));
+    Eigen::Vector3d u = Eigen::Vector3d::Zero();
+    u[face[k] / 2] = face[k] % 2 == 0 ? 1.0 : -1.0;
+    X.row(row) << w * g * u.transpose(), w;
+    for (int i = 0; i < 3; ++i) M(row, i) = w * rests[k].mean_acc_m_s2[i];
+    ++row;
+  }
+  const Eigen::MatrixXd P = X.colPivHouseholderQr().solve(M);
+  const Eigen::Matrix3d C = P.topRows(3).transpose();
+  const Eigen::Vector3d b = P.row(3).transpose();
+  if (!C.allFinite() || !b.allFinite() || std::abs(C.determinant()) < 0.1) {
+    r.reasons.emplace_back("six-face fit degenerate (accelerometer matrix not invertible)");
+    return r;
+  }
+  const Eigen::Matrix3d A = C.inverse();
+  for (int j = 0; j < 3; ++j) {
+    r.bias_m_s2[j] = b[j];
+    r.scale[j] = A(j, j);
+    for (int i = 0; i < 3; ++i) {
+      r.sensor_matrix[i][j] = C(i, j);
+      r.misalignment[i][j] = A(i, j) / A(j, j);
+    }
+  }
+  // 4. Quality: the faces' own misfit and the other rests' |g| as an independent check.
+  double ss = 0, wsum = 0, cs = 0;
+  for (std::size_t k = 0; k < rests.size(); ++k) {
+    const Eigen::Vector3d m(rests[k].mean_acc_m_s2[0], rests[k].mean_acc_m_s2[1], rests[k].mean_acc_m_s2[2]);
+    const Eigen::Vector3d cal = A * (m - b);
+    if (face[k] >= 0) {
+      Eigen::Vector3d u = Eigen::Vector3d::Zero();
+      u[face[k] / 2] = face[k] % 2 == 0 ? 1.0 : -1.0;
+      ss += (cal - g * u).squaredNorm();
+      wsum += 1;
+    } else if (face[k] == -1) {
+      cs += std::pow(cal.norm() - g, 2);
+      ++r.check_rests;
+    }
+  }
+  r.residual_m_s2 = wsum > 0 ? std::sqrt(ss / wsum) : 0;
+  r.check_residual_m_s2 = r.check_rests ? std::sqrt(cs / double(r.check_rests)) : 0;
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(r.scale[i] - 1) > s.max_scale_error) {
+      r.reasons.push_back(std::string("accelerometer scale of ") + "xyz"[i] + " is " + std::to_string(r.scale[i]) +
+                          ", beyond 1 +- " + std::to_string(s.max_scale_error) + ": wrong faces or a damaged sensor");
+    }
+    for (int j = 0; j < 3; ++j) {
+      if (i != j && std::abs(r.misalignment[i][j]) > s.max_cross_axis) {
+        r.reasons.push_back("accelerometer cross-axis term " + std::to_string(r.misalignment[i][j]) + " at (" +
+                            std::to_string(i) + "," + std::to_string(j) + ") beyond " + std::to_string(s.max_cross_axis) +
+                            ": a face was not held level or not axis-aligned");
+      }
+    }
+  }
+  r.solved = r.reasons.empty();
   return r;
 }
 
