@@ -6,6 +6,7 @@ add_library(compass_fusion STATIC
   calibration_procedure.cpp
   calibration_wire.cpp
   declination.cpp
+  gyro_matrix_fit.cpp
   host_fusion.cpp
   imu_calibration.cpp
   mag_fit.cpp
