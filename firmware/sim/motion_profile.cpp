@@ -17,6 +17,9 @@ constexpr NamedProfile kProfiles[] = {
     {"calibration", ProfileId::kCalibration}, {"random", ProfileId::kRandom},
 };
 constexpr std::uint32_t kRandomWaypoints = 0x7FFFFFFF;  // effectively endless
+// calibration: six faces, then a tumble with short rests (see the header).
+constexpr std::uint32_t kCalibrationFaces = 6;
+constexpr std::uint32_t kCalibrationTumble = 24;
 constexpr double kRandomSlot_s = 4.0;
 
 // The 36 static/dynamic positions: 12 headings, 12 rolls, 12 pitches.
@@ -40,6 +43,27 @@ Q4 random_orientation(std::uint64_t seed, std::uint32_t k) {
   const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
   const double a = std::sqrt(1 - u1), b = std::sqrt(u1);
   return {a * std::sin(2 * kPi * u2), a * std::cos(2 * kPi * u2), b * std::sin(2 * kPi * u3), b * std::cos(2 * kPi * u3)};
+}
+// Face k of the calibration: a body axis straight up (+z, +y, +x, -z, -y, -x: 90° apart in turn),
+// each at its own heading so the faces also see the field from different sides.
+Q4 calibration_face(std::uint32_t k) {
+  const V3 axis[6] = {{1, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  const double angle_deg[6] = {0, 90, -90, 180, -90, 90};
+  const double heading_deg[6] = {0, 45, 100, 160, 220, 290};
+  return axis_angle({0, 0, 1}, -heading_deg[k] * kDegToRad) * axis_angle(axis[k], angle_deg[k] * kDegToRad);
+}
+
+// Tumble orientation j: uniformly random from a fixed stream, but with gravity at least 12° from
+// every body axis, so that no tumble rest can pass for one of the faces.
+Q4 calibration_tumble(std::uint32_t j) {
+  const double limit = std::cos(12.0 * kDegToRad);
+  Q4 q{};
+  for (std::uint32_t attempt = 0; attempt < 64; ++attempt) {
+    q = random_orientation(0xCA11B2A7E5ull, j * 64 + attempt);
+    const V3 up = rotate_inverse(q, {0, 0, 1});
+    if (std::fabs(up.x) < limit && std::fabs(up.y) < limit && std::fabs(up.z) < limit) break;
+  }
+  return q;
 }
 }  // namespace
 
@@ -69,7 +93,7 @@ std::uint32_t MotionProfile::waypoint_count() const {
     case ProfileId::kDynamic12: return 38;
     case ProfileId::kStability60: return 1;
     case ProfileId::kTempSweep: return 7;
-    case ProfileId::kCalibration: return 40;
+    case ProfileId::kCalibration: return kCalibrationFaces + kCalibrationTumble;
     case ProfileId::kRandom: return kRandomWaypoints;
   }
   return 1;
@@ -84,9 +108,10 @@ MotionProfile::Waypoint MotionProfile::waypoint(std::uint32_t k) const {
     case ProfileId::kStability60: break;
     case ProfileId::kTempSweep: w.temperature_c = -20.0 + 10.0 * k; break;
     case ProfileId::kCalibration:
-      // A fixed tumble through well-spread orientations (the same for every unit): every body axis
-      // points along and against the field at some time, as a sphere fit or min/max needs.
-      w.q = random_orientation(0xCA11B2A7E5ull, k);
+      // The six faces, then a fixed tumble through well-spread orientations (the same for every
+      // unit): every body axis points along and against the field at some time, as a sphere fit or
+      // min/max needs, and the gyroscope turns about every axis between rests.
+      w.q = k < kCalibrationFaces ? calibration_face(k) : calibration_tumble(k - kCalibrationFaces);
       break;
     case ProfileId::kRandom: w.q = random_orientation(seed_, k); break;
   }
@@ -105,7 +130,9 @@ MotionProfile::Slot MotionProfile::slot(std::uint32_t k) const {
       return {0.0, k > 26 ? 0.5 : 1.0, true};
     case ProfileId::kStability60: return {1e12, 0.0, false};
     case ProfileId::kTempSweep: return {120.0, 60.0, false};
-    case ProfileId::kCalibration: return {0.0, 1.5, false};
+    case ProfileId::kCalibration:
+      // 4 s on each face, 2.5 s between faces; 1.5 s rests and 1.5 s moves through the tumble.
+      return k < kCalibrationFaces ? Slot{4.0, 2.5, false} : Slot{1.5, 1.5, false};
     case ProfileId::kRandom: {
       Rng rng(seed_ * 0xD1B54A32D192ED03ull + k);
       const double move = rng.uniform(1.0, 3.5);

@@ -5,7 +5,10 @@
 //                (30°/s about z, y, then x), 2 s pauses between the axes; repeats.
 //   stability60  still at 0/0/0 (the thesis's 60 s stability test; holds for ever).
 //   tempsweep    still and level while the temperature steps −20..40 °C by 10 °C (60 s ramp, 120 s hold).
-//   calibration  a 60 s tumble through 40 fixed, well-spread orientations (the same for every unit).
+//   calibration  what a user does to calibrate (111 s, the same for every unit): the six faces on a
+//                level table (each body axis exactly up, 4 s each, 2.5 s moves between them), then
+//                a tumble through 24 fixed, well-spread orientations (gravity >= 12° from every body
+//                axis) with 1.5 s rests between 1.5 s moves; ends back at the first face (level).
 //   random       seeded tumbles: a uniformly random orientation every 4 s, reached in 1..3.5 s.
 // Every segment is computed from its index alone (random access), so models may look at any time.
 #pragma once
