@@ -46,6 +46,10 @@ std::uint32_t content_id(const CalibrationModel& c) {
   for (double v : c.gyro_bias_rad_s) mix(h, v);
   for (double v : c.acc_bias_m_s2) mix(h, v);
   for (double v : c.acc_scale) mix(h, v);
+  for (const auto& row : c.acc_misalignment)
+    for (double v : row) mix(h, v);
+  for (const auto& row : c.gyro_matrix)
+    for (double v : row) mix(h, v);
   return h == 0 ? 1u : h;
 }
 
@@ -58,6 +62,8 @@ CalibrationReport run_calibration(const std::vector<ImuSample>& imu, const std::
   m.gyro_bias_rad_s = previous.gyro_bias_rad_s;
   m.acc_bias_m_s2 = previous.acc_bias_m_s2;
   m.acc_scale = previous.acc_scale;
+  m.acc_misalignment = previous.acc_misalignment;
+  m.gyro_matrix = previous.gyro_matrix;
 
   // 1. Rests: gyroscope bias and (optionally) the six faces.
   const std::vector<RestPeriod> rests = find_rest_periods(imu, s.rest);
@@ -69,19 +75,35 @@ CalibrationReport run_calibration(const std::vector<ImuSample>& imu, const std::
       for (const auto& r : rep.gyro.reasons) rep.warnings.push_back("gyroscope bias kept: " + r);
     }
   }
-  if (s.six_face) {
+  if ((s.six_face || s.six_face_when_available) && s.acc_full_matrix) {
+    SixFaceFullSettings fs = s.six_face_fit;
+    fs.gravity_m_s2 = s.rest.gravity_m_s2;
+    rep.acc_full = fit_six_face_full(rests, fs);
+    if (rep.acc_full.solved) {
+      m.acc_bias_m_s2 = rep.acc_full.bias_m_s2;
+      m.acc_scale = rep.acc_full.scale;
+      m.acc_misalignment = rep.acc_full.misalignment;
+      rep.six_face_used = true;
+    } else if (s.six_face) {
+      for (const auto& r : rep.acc_full.reasons) rep.reasons.push_back("accelerometer six-face: " + r);
+    } else {
+      for (const auto& r : rep.acc_full.reasons) rep.warnings.push_back("accelerometer six-face fit not used: " + r);
+    }
+  } else if (s.six_face) {
     std::vector<Vec3d> means;
     for (const auto& r : rests) means.push_back(r.mean_acc_m_s2);
     rep.acc = fit_six_face(means, s.rest.gravity_m_s2);
     if (rep.acc.solved) {
       m.acc_bias_m_s2 = rep.acc.bias_m_s2;
       m.acc_scale = rep.acc.scale;
+      m.acc_misalignment = kIdentity3;
+      rep.six_face_used = true;
     } else {
       for (const auto& r : rep.acc.reasons) rep.reasons.push_back("accelerometer six-face: " + r);
     }
   }
 
-  if (!s.six_face && s.acc_from_tumble) {
+  if (!s.six_face && !rep.six_face_used && s.acc_from_tumble) {
     // One point per rest (a mean: noise and vibration averaged out) and the slow samples between.
     std::vector<Vec3d> quiet;
     for (const auto& r : rests) {
@@ -102,6 +124,7 @@ CalibrationReport run_calibration(const std::vector<ImuSample>& imu, const std::
       const double k = s.rest.gravity_m_s2 / rep.acc_tumble.quality.field_strength_ut;
       m.acc_bias_m_s2 = rep.acc_tumble.hard_iron_ut;
       for (int i = 0; i < 3; ++i) m.acc_scale[i] = rep.acc_tumble.soft_iron[i][i] * k;
+      m.acc_misalignment = kIdentity3;  // a previous six-face matrix belongs to the previous bias/scale
     } else {
       std::string why = rep.acc_tumble.quality.reasons.empty() ? "no fit" : rep.acc_tumble.quality.reasons[0];
       rep.warnings.push_back("accelerometer kept (tumble fit not usable: " + why + ")");
@@ -157,7 +180,38 @@ CalibrationReport run_calibration(const std::vector<ImuSample>& imu, const std::
     }
   }
 
-  // 4. Estimates of the heading error before and after.
+  // 4. The gyroscope matrix: rest attitudes from the calibrated accelerometer and magnetometer.
+  if (s.gyro_matrix && rep.mag.solved && (s.method == MagMethod::kEllipsoid)) {
+    std::vector<Mat3d> attitude(rests.size(), kIdentity3);
+    std::vector<bool> valid(rests.size(), false);
+    for (std::size_t k = 0; k < rests.size(); ++k) {
+      // The rest's middle 60 %: its edges may hold the start or end of a move.
+      const std::size_t len = rests[k].end - rests[k].begin;
+      const std::size_t b = rests[k].begin + len / 5, e = rests[k].end - len / 5;
+      if (e <= b || e > imu.size()) continue;
+      Vec3d acc{0, 0, 0}, field{0, 0, 0};
+      for (std::size_t i = b; i < e; ++i)
+        for (int j = 0; j < 3; ++j) acc[j] += imu[i].acc_m_s2[j] / double(e - b);
+      const auto lo = std::lower_bound(mag.begin(), mag.end(), imu[b].time_us,
+                                       [](const MagSample& a, std::uint64_t t) { return a.time_us < t; });
+      std::size_t n = 0;
+      for (auto it = lo; it != mag.end() && it->time_us <= imu[e - 1].time_us; ++it, ++n)
+        for (int j = 0; j < 3; ++j) field[j] += it->mag_ut[j];
+      if (n < 3) continue;
+      for (double& v : field) v /= double(n);
+      attitude[k] = triad_body_to_world(apply_acc(m, acc), apply_mag(m, field));
+      valid[k] = true;
+    }
+    rep.gyro_fit = fit_gyro_matrix(imu, rests, attitude, valid, m.gyro_bias_rad_s, kIdentity3, s.gyro_fit);
+    if (rep.gyro_fit.solved) {
+      m.gyro_matrix = rep.gyro_fit.matrix;
+      rep.gyro_matrix_used = true;
+    } else {
+      for (const auto& r : rep.gyro_fit.reasons) rep.warnings.push_back("gyroscope matrix not fitted: " + r);
+    }
+  }
+
+  // 5. Estimates of the heading error before and after.
   if (!pairs.empty() && rep.mag.solved) {
     double ss = 0;
     for (std::size_t i = 0; i < pairs.size(); ++i) {
