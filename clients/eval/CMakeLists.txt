@@ -11,6 +11,8 @@ target_link_libraries(compass-eval PRIVATE compass_eval_lib compass_ahrs compass
 compass_warnings(compass-eval)
 # calibration and turntable subcommands (h-calib): the simulated unit and host fusion.
 target_sources(compass-eval PRIVATE sim_pipeline.cpp turntable_pipelines.cpp device_loop.cpp)
+target_sources(compass-eval PRIVATE calibration_recording.cpp)  # h-calfit: the user's calibration recording
+set_source_files_properties(calibration_recording.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
 target_link_libraries(compass-eval PRIVATE compass_fusion compass_sim_models compass_core_drivers compass_device)
 # The sim models are built without RTTI: UBSan's vptr check must not look for their typeinfo.
 set_source_files_properties(sim_pipeline.cpp device_loop.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)

@@ -1,8 +1,10 @@
 // compass-eval calibration [--seed S] [--json]
 // The thesis's Table 5.1 in simulation: one simulated unit (h-device's datasheet-based error
-// models, drawn with seed S) does the calibration tumble; min/max (the thesis's method) and the
-// ellipsoid fit with alignment each calibrate it; then the heading error at the 12 level headings
-// of the static12 turntable profile, before and after, with the fit's quality figures.
+// models, drawn with seed S) does the user's calibration (six faces, a tumble with rests); min/max
+// (the thesis's method, magnetometer only) and the full procedure (six-face accelerometer matrix,
+// ellipsoid fit with alignment, gyroscope bias and matrix) each calibrate it; then the heading error
+// at the 12 level headings of the static12 turntable profile, before and after, with the fits'
+// quality figures and how far the fitted IMU matrices are from the unit's true ones.
 // --without NAME switches one of the simulator's error sources off (repeatable), to find out which
 // figure dominates a result. --pipeline firmware (default) runs the real firmware core under the
 // models and takes its RAW_IMU/RAW_MAG frames; models reads the models with the drivers directly.
@@ -16,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bridge/fusion/calibration_procedure.hpp"
+#include "calibration_recording.hpp"
 #include "command_registry.hpp"
 #include "device_loop.hpp"
 #include "sim_pipeline.hpp"
@@ -53,6 +56,15 @@ nlohmann::json quality_json(const fusion::CalibrationReport& r) {
                    {"gyro_bias_rad_s", r.model.gyro_bias_rad_s},
                    {"acc_bias_m_s2", r.model.acc_bias_m_s2},
                    {"acc_scale", r.model.acc_scale},
+                   {"acc_misalignment", r.model.acc_misalignment},
+                   {"six_face_used", r.six_face_used},
+                   {"six_face_residual_m_s2", r.acc_full.residual_m_s2},
+                   {"six_face_check_residual_m_s2", r.acc_full.check_residual_m_s2},
+                   {"gyro_matrix_used", r.gyro_matrix_used},
+                   {"gyro_matrix", r.model.gyro_matrix},
+                   {"gyro_fit_residual_deg", r.gyro_fit.residual_deg},
+                   {"gyro_fit_residual_before_deg", r.gyro_fit.residual_before_deg},
+                   {"gyro_fit_moves", r.gyro_fit.moves},
                    {"heading_error_after_estimate_deg", r.heading_error_after_deg},
                    {"warnings", r.warnings}};
   return j;
@@ -98,11 +110,11 @@ int run_calibration_cmd(std::span<char* const> args) {
     return 1;
   }
 
-  // 1. The calibration tumble (10 s still, then 120 s of tumbling through 30 random orientations).
+  // 1. The user's calibration: 10 s still, then the `calibration` profile (six faces, a tumble with
+  // short rests).
   Recording rec;
   std::string error;
-  if (!(firmware ? record_calibration_firmware(seed, errors, env, rec, error)
-                 : record_calibration(seed, errors, env, 120.0, rec, error))) {
+  if (!record_user_calibration(seed, errors, env, firmware, rec, error)) {
     std::fprintf(stderr, "compass-eval calibration: %s\n", error.c_str());
     return 1;
   }
@@ -235,6 +247,21 @@ int run_calibration_cmd(std::span<char* const> args) {
               ellipsoid.model.gyro_bias_rad_s[0], ellipsoid.model.gyro_bias_rad_s[1], ellipsoid.model.gyro_bias_rad_s[2],
               ellipsoid.model.acc_bias_m_s2[0], ellipsoid.model.acc_bias_m_s2[1], ellipsoid.model.acc_bias_m_s2[2],
               ellipsoid.model.acc_scale[0], ellipsoid.model.acc_scale[1], ellipsoid.model.acc_scale[2]);
+  const UnitImuTruth truth = unit_imu_truth(seed, errors, env);
+  fusion::Mat3d acc_correction{};  // misalignment * diag(scale)
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) acc_correction[i][j] = ellipsoid.model.acc_misalignment[i][j] * ellipsoid.model.acc_scale[j];
+  std::printf("Accelerometer: %s; six-face residual %.4f m/s^2, check on %zu other rests %.4f m/s^2;"
+              " max|A*C_true - I| %.2e (identity %.2e)\n",
+              ellipsoid.six_face_used ? "six-face full matrix" : "tumble ellipsoid (bias, scale)",
+              ellipsoid.acc_full.residual_m_s2, ellipsoid.acc_full.check_rests, ellipsoid.acc_full.check_residual_m_s2,
+              correction_error(acc_correction, truth.acc_matrix), correction_error(fusion::kIdentity3, truth.acc_matrix));
+  std::printf("Gyroscope matrix: %s; %zu moves (%zu skipped), residual %.3f deg RMS (max %.3f, %.3f with identity);"
+              " max|G*G_true - I| %.2e (identity %.2e)\n",
+              ellipsoid.gyro_matrix_used ? "fitted" : "not fitted", ellipsoid.gyro_fit.moves,
+              ellipsoid.gyro_fit.moves_skipped, ellipsoid.gyro_fit.residual_deg, ellipsoid.gyro_fit.max_residual_deg,
+              ellipsoid.gyro_fit.residual_before_deg, correction_error(ellipsoid.model.gyro_matrix, truth.gyro_matrix),
+              correction_error(fusion::kIdentity3, truth.gyro_matrix));
   std::printf("Min/max fit: residual %.3f uT (the baseline's sphere is not round: no cross-axis terms)\n",
               minmax.mag.quality.residual_ut);
   for (const auto& w : ellipsoid.warnings) std::printf("warning: %s\n", w.c_str());

@@ -2,7 +2,8 @@
 //                        [--repetitions N] [--json] [--without ERROR_SOURCE]...
 // The thesis's turntable chapter in simulation: one simulated unit (h-device's datasheet-based
 // error models) is calibrated on a tumble by each pipeline's own method (min/max for `thesis`,
-// ellipsoid + alignment + gyro bias + accelerometer fit for `device` and `host`), then runs the
+// the full procedure for `device` and `host`: six-face accelerometer matrix, ellipsoid + alignment,
+// gyro bias and matrix, on the user's calibration recording (calibration_recording.hpp)), then runs the
 // profile; errors against the simulator's truth use BROAD's quaternion heading formula (signed)
 // and the Euler roll/pitch differences; heading and roll are left out at |pitch| = 90°.
 // --pipeline firmware (default): models -> the real firmware core (Device: drivers, float ahrs,
@@ -21,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bridge/fusion/calibration_procedure.hpp"
+#include "calibration_recording.hpp"
 #include "command_registry.hpp"
 #include "sim/motion_profile.hpp"
 #include "sim_pipeline.hpp"
@@ -157,8 +159,7 @@ int run_turntable(std::span<char* const> args) {
   const bool firmware = o.firmware;
   Recording rec;
   std::string error;
-  if (!(firmware ? record_calibration_firmware(o.seed, o.errors, env, rec, error)
-                 : record_calibration(o.seed, o.errors, env, 120.0, rec, error))) {
+  if (!record_user_calibration(o.seed, o.errors, env, firmware, rec, error)) {
     std::fprintf(stderr, "compass-eval turntable: %s\n", error.c_str());
     return 1;
   }
@@ -432,8 +433,13 @@ int run_turntable(std::span<char* const> args) {
               "acc bias %.3f %.3f %.3f m/s^2%s; min/max residual %.3f uT\n",
               el.model.id, el.mag.quality.residual_ut, 100 * el.mag.quality.coverage.fraction,
               el.alignment.rotation_angle_deg, el.alignment.residual_deg, el.model.acc_bias_m_s2[0],
-              el.model.acc_bias_m_s2[1], el.model.acc_bias_m_s2[2], el.acc_tumble.quality.pass ? "" : " (acc fit not used)",
+              el.model.acc_bias_m_s2[1], el.model.acc_bias_m_s2[2],
+              el.six_face_used ? " (six-face full matrix)" : el.acc_tumble.quality.pass ? " (tumble fit)" : " (acc fit not used)",
               mm.mag.quality.residual_ut);
+  std::printf("  accelerometer six-face residual %.4f m/s^2 (check %.4f m/s^2); gyroscope matrix %s, %zu moves,"
+              " residual %.3f deg RMS (%.3f deg with identity)\n",
+              el.acc_full.residual_m_s2, el.acc_full.check_residual_m_s2, el.gyro_matrix_used ? "fitted" : "not fitted",
+              el.gyro_fit.moves, el.gyro_fit.residual_deg, el.gyro_fit.residual_before_deg);
   for (const auto& w : el.warnings) std::printf("  calibration note: %s\n", w.c_str());
   if (o.profile == sim::ProfileId::kStatic12 || o.profile == sim::ProfileId::kDynamic12) {
     const char* ref = o.profile == sim::ProfileId::kStatic12
