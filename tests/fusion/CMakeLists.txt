@@ -5,3 +5,6 @@ compass_gtest(NAME test_alignment SOURCES test_alignment.cpp LIBS compass_fusion
 compass_gtest(NAME test_imu_calibration SOURCES test_imu_calibration.cpp LIBS compass_fusion LABELS unit)
 compass_gtest(NAME test_calibration_procedure SOURCES test_calibration_procedure.cpp LIBS compass_fusion LABELS unit)
 compass_gtest(NAME test_sphere_coverage SOURCES test_sphere_coverage.cpp LIBS compass_fusion LABELS unit)
+compass_gtest(NAME test_six_face_full SOURCES test_six_face_full.cpp LIBS compass_fusion LABELS unit)
+compass_gtest(NAME test_gyro_matrix_fit SOURCES test_gyro_matrix_fit.cpp LIBS compass_fusion LABELS unit)
+compass_gtest(NAME test_full_procedure SOURCES test_full_procedure.cpp LIBS compass_fusion LABELS unit)
