@@ -90,10 +90,25 @@ CalibrationReport run_calibration(const std::vector<ImuSample>& imu, const std::
       for (const auto& r : rep.acc_full.reasons) rep.warnings.push_back("accelerometer six-face fit not used: " + r);
     }
   } else if (s.six_face) {
-    std::vector<Vec3d> means;
-    for (const auto& r : rests) means.push_back(r.mean_acc_m_s2);
-    rep.acc = fit_six_face(means, s.rest.gravity_m_s2);
-    if (rep.acc.solved) {
+    // Bias and per-axis scale only, for callers that want the diagonal model. The faces are picked
+    // as for the full fit (a tumble rest with 80 % of g on one axis is no face), and bias and
+    // 1/C_ii are what the classic up/down formulas give on clean faces.
+    SixFaceFullSettings fs = s.six_face_fit;
+    fs.gravity_m_s2 = s.rest.gravity_m_s2;
+    rep.acc_full = fit_six_face_full(rests, fs);
+    rep.acc.missing = rep.acc_full.missing;
+    rep.acc.reasons = rep.acc_full.reasons;
+    if (rep.acc_full.solved) {
+      rep.acc.solved = true;
+      rep.acc.bias_m_s2 = rep.acc_full.bias_m_s2;
+      for (int i = 0; i < 3; ++i) rep.acc.scale[i] = 1.0 / rep.acc_full.sensor_matrix[i][i];
+      double ss = 0;
+      for (const auto& r : rests) {
+        double c2 = 0;
+        for (int i = 0; i < 3; ++i) c2 += std::pow(rep.acc.scale[i] * (r.mean_acc_m_s2[i] - rep.acc.bias_m_s2[i]), 2);
+        ss += std::pow(std::sqrt(c2) - s.rest.gravity_m_s2, 2);
+      }
+      rep.acc.residual_m_s2 = rests.empty() ? 0 : std::sqrt(ss / double(rests.size()));
       m.acc_bias_m_s2 = rep.acc.bias_m_s2;
       m.acc_scale = rep.acc.scale;
       m.acc_misalignment = kIdentity3;

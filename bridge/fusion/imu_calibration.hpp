@@ -57,8 +57,9 @@ struct SixFaceResult {
   std::vector<std::string> missing;  // faces never seen at rest, e.g. "-y"
   std::vector<std::string> reasons;
 };
-// rest_means: one mean acceleration per rest period, any order; faces recognised by the axis
-// carrying more than 80 % of g.
+// rest_means: one mean acceleration per face rest, any order; faces recognised by the axis
+// carrying more than 80 % of g, so every mean is taken for a face: pass face rests only (a tumble
+// rest would be averaged into a face). fit_six_face_full picks the faces itself.
 SixFaceResult fit_six_face(const std::vector<Vec3d>& rest_means_m_s2, double gravity_m_s2 = 9.80665);
 
 struct SixFaceFullSettings {
