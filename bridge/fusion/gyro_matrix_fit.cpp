@@ -58,6 +58,28 @@ Eigen::VectorXd residuals(const std::vector<Move>& moves, const std::vector<bool
   return r;
 }
 
+// The misfit of one move and its Jacobian with respect to vec(G) (row-major), in one pass: a change
+// dG in step i turns the end attitude by P_end^T P_i dG w_i dt (right perturbation, small steps), so
+// J = J_r^-1(r) P_end^T sum_i P_i B_i with B_i vec(dG) = dG w_i dt.
+void misfit_and_jacobian(const Move& m, const Eigen::Matrix3d& G, Eigen::Vector3d& r, Eigen::Matrix<double, 3, 9>& J) {
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  Eigen::Matrix<double, 3, 9> S = Eigen::Matrix<double, 3, 9>::Zero();
+  for (const auto& w : m.rate_dt) {
+    const Eigen::Vector3d phi = G * w;
+    const double a = phi.norm();
+    if (a >= 1e-15) q = q * Eigen::Quaterniond(Eigen::AngleAxisd(a, phi / a));
+    const Eigen::Matrix3d P = q.toRotationMatrix();
+    for (int row = 0; row < 3; ++row)
+      for (int c = 0; c < 3; ++c) S.col(3 * row + c) += P.col(row) * w[c];
+  }
+  q.normalize();
+  const Eigen::AngleAxisd e(m.measured.conjugate() * q);
+  r = e.angle() * e.axis();
+  Eigen::Matrix3d rx;
+  rx << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
+  J = (Eigen::Matrix3d::Identity() + 0.5 * rx) * q.toRotationMatrix().transpose() * S;
+}
+
 double rms_deg(const Eigen::VectorXd& r, std::size_t n) {
   return n ? std::sqrt(r.squaredNorm() / double(n)) * kRadToDeg : 0;
 }
@@ -146,7 +168,7 @@ GyroMatrixFit fit_gyro_matrix(const std::vector<ImuSample>& imu, const std::vect
   }
   if (!out.reasons.empty()) return out;
 
-  // 3. Gauss-Newton on vec(G), numerical Jacobian (central differences).
+  // 3. Gauss-Newton on vec(G) with the one-pass Jacobian.
   Eigen::Matrix<double, 9, 1> p;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) p[3 * i + j] = initial[i][j];
@@ -154,21 +176,22 @@ GyroMatrixFit fit_gyro_matrix(const std::vector<ImuSample>& imu, const std::vect
   auto solve = [&](Eigen::Matrix<double, 9, 1>& params) -> bool {
     for (int it = 0; it < s.max_iterations; ++it) {
       ++out.iterations;
-      const Eigen::VectorXd r = residuals(moves, use, unpack(params));
-      Eigen::MatrixXd J(r.size(), 9);
-      constexpr double h = 1e-6;
-      for (int c = 0; c < 9; ++c) {
-        Eigen::Matrix<double, 9, 1> pp = params, pm = params;
-        pp[c] += h;
-        pm[c] -= h;
-        J.col(c) = (residuals(moves, use, unpack(pp)) - residuals(moves, use, unpack(pm))) / (2 * h);
+      const Eigen::Matrix3d G = unpack(params);
+      Eigen::Matrix<double, 9, 9> H = Eigen::Matrix<double, 9, 9>::Zero();
+      Eigen::Matrix<double, 9, 1> grad = Eigen::Matrix<double, 9, 1>::Zero();
+      for (std::size_t k = 0; k < moves.size(); ++k) {
+        if (!use[k]) continue;
+        Eigen::Vector3d r;
+        Eigen::Matrix<double, 3, 9> J;
+        misfit_and_jacobian(moves[k], G, r, J);
+        H += J.transpose() * J;
+        grad += J.transpose() * r;
       }
-      const Eigen::Matrix<double, 9, 9> H = J.transpose() * J;
       const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> eig(H);
       const double lmax = eig.eigenvalues().maxCoeff();
       out.information_ratio = lmax > 0 ? eig.eigenvalues().minCoeff() / lmax : 0;
       if (out.information_ratio < s.min_information_ratio) return false;
-      const Eigen::Matrix<double, 9, 1> step = H.ldlt().solve(-J.transpose() * r);
+      const Eigen::Matrix<double, 9, 1> step = H.ldlt().solve(-grad);
       params += step;
       if (step.norm() < 1e-10) break;
     }
