@@ -65,6 +65,7 @@ nlohmann::json quality_json(const fusion::CalibrationReport& r) {
                    {"gyro_fit_residual_deg", r.gyro_fit.residual_deg},
                    {"gyro_fit_residual_before_deg", r.gyro_fit.residual_before_deg},
                    {"gyro_fit_moves", r.gyro_fit.moves},
+                   {"gyro_fit_iterations", r.gyro_fit.iterations},
                    {"heading_error_after_estimate_deg", r.heading_error_after_deg},
                    {"warnings", r.warnings}};
   return j;
