@@ -166,30 +166,3 @@ bool run_device_simulation(const SimRunSettings& rs, const std::optional<protoco
 }
 
 }  // namespace compass::eval
-
-namespace compass::eval {
-
-bool record_calibration_firmware(std::uint64_t seed, const sim::ErrorSpec& errors, const sim::EnvironmentSettings& env,
-                                 Recording& out, std::string& error) {
-  out = {};
-  std::uint64_t offset_us = 0;
-  auto on_imu = [&](const SimImu& s) { out.imu.push_back({s.t_dev_us + offset_us, s.acc_m_s2, s.gyro_rad_s}); };
-  auto on_mag = [&](const SimMag& s) { out.mag.push_back({s.t_dev_us + offset_us, s.mag_ut}); };
-  const struct {
-    sim::ProfileId profile;
-    double seconds;
-  } parts[] = {{sim::ProfileId::kStability60, 10}, {sim::ProfileId::kCalibration, 60}, {sim::ProfileId::kRandom, 120}};
-  for (const auto& part : parts) {
-    SimRunSettings rs;
-    rs.profile = part.profile;
-    rs.seed = seed;
-    rs.duration_s = part.seconds;
-    rs.errors = errors;
-    rs.environment = env;
-    if (!run_device_simulation(rs, std::nullopt, on_imu, on_mag, nullptr, nullptr, error)) return false;
-    offset_us = out.imu.empty() ? 0 : out.imu.back().time_us + 5000;
-  }
-  return true;
-}
-
-}  // namespace compass::eval

@@ -34,11 +34,3 @@ bool run_device_simulation(const SimRunSettings& settings, const std::optional<p
                            std::string& error);
 
 }  // namespace compass::eval
-
-namespace compass::eval {
-// The calibration recording through the firmware: 10 s still, then h-device's calibration tumble
-// (60 s through 40 fixed orientations) and 120 s of the seeded random tumble, whose rests give
-// the accelerometer fit its gravity directions.
-bool record_calibration_firmware(std::uint64_t seed, const sim::ErrorSpec& errors, const sim::EnvironmentSettings& env,
-                                 Recording& out, std::string& error);
-}  // namespace compass::eval

@@ -170,31 +170,6 @@ UnitDistortion unit_distortion(const SimRunSettings& rs) {
   return d;
 }
 
-bool record_calibration(std::uint64_t seed, const sim::ErrorSpec& errors, const sim::EnvironmentSettings& env,
-                        double tumble_s, Recording& out, std::string& error) {
-  out = {};
-  // 1. Ten seconds still (the user puts the compass down first): gyroscope bias.
-  SimRunSettings rest;
-  rest.profile = sim::ProfileId::kStability60;
-  rest.seed = seed;
-  rest.duration_s = 10;
-  rest.errors = errors;
-  rest.environment = env;
-  std::uint64_t offset_us = 0;
-  auto on_imu = [&](const SimImu& s) { out.imu.push_back({s.t_dev_us + offset_us, s.acc_m_s2, s.gyro_rad_s}); };
-  auto on_mag = [&](const SimMag& s) { out.mag.push_back({s.t_dev_us + offset_us, s.mag_ut}); };
-  if (!run_simulation(rest, on_imu, on_mag, nullptr, error)) return false;
-  // 2. The calibration tumble, appended in time.
-  offset_us = out.imu.empty() ? 0 : out.imu.back().time_us + 5000;
-  SimRunSettings tumble = rest;
-  // h-device's `calibration` profile keeps gravity in the body x-z plane (its 26 waypoints tilt
-  // body z but the spin about up leaves body y horizontal), which leaves the ellipsoid undetermined;
-  // the seeded `random` tumble (a uniformly random orientation every 4 s, held in between) is used.
-  tumble.profile = sim::ProfileId::kRandom;
-  tumble.duration_s = tumble_s;
-  return run_simulation(tumble, on_imu, on_mag, nullptr, error);
-}
-
 Hpr hpr_deg(const double q[4]) {
   const sim::Hpr h = sim::to_heading_pitch_roll(sim::Q4{q[0], q[1], q[2], q[3]});
   return {h.heading_rad / kDeg, h.pitch_rad / kDeg, h.roll_rad / kDeg};

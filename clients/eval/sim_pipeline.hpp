@@ -72,14 +72,11 @@ struct UnitDistortion {
 };
 UnitDistortion unit_distortion(const SimRunSettings& settings);
 
-// Records the calibration tumble of a unit (rest first for the gyroscope, then the tumble) and
-// returns what a calibration procedure needs.
+// A calibration recording: what a calibration procedure needs (calibration_recording.hpp makes one).
 struct Recording {
   std::vector<fusion::ImuSample> imu;
   std::vector<fusion::MagSample> mag;
 };
-bool record_calibration(std::uint64_t seed, const sim::ErrorSpec& errors, const sim::EnvironmentSettings& env,
-                        double tumble_s, Recording& out, std::string& error);
 
 // Heading/roll/pitch (degrees) of a body->ENU quaternion, the project's convention.
 struct Hpr {
