@@ -189,6 +189,12 @@ int main(int argc, char** argv) {
                      {"alignment_solved", rep.alignment.solved},
                      {"alignment_deg", rep.alignment.rotation_angle_deg},
                      {"alignment_residual_deg", rep.alignment.residual_deg},
+                     {"accelerometer_method", rep.six_face_used ? "six-face full matrix" : "tumble rests"},
+                     {"six_face_residual_m_s2", rep.acc_full.residual_m_s2},
+                     {"six_face_missing", rep.acc_full.missing},
+                     {"gyro_matrix_fitted", rep.gyro_matrix_used},
+                     {"gyro_matrix_moves", rep.gyro_fit.moves},
+                     {"gyro_matrix_residual_deg", rep.gyro_fit.residual_deg},
                      {"heading_change_rms_deg", rep.heading_change_rms_deg},
                      {"heading_error_after_deg", rep.heading_error_after_deg},
                      {"previous_calibration_id", previous.id},
@@ -212,6 +218,20 @@ int main(int argc, char** argv) {
   std::printf("\n  alignment         %s, %.2f deg (dip misfit %.3f deg, before %.3f deg)\n",
               rep.alignment.solved ? "fitted" : "not fitted", rep.alignment.rotation_angle_deg, rep.alignment.residual_deg,
               rep.alignment.residual_before_deg);
+  if (rep.six_face_used) {
+    std::printf("  accelerometer     six-face full matrix, residual %.4f m/s^2\n", rep.acc_full.residual_m_s2);
+  } else {
+    std::printf("  accelerometer     bias and scale from the rests (six faces would fit cross-axis and tilt;");
+    for (const auto& f : rep.acc_full.missing) std::printf(" %s", f.c_str());
+    std::printf(" missing)\n");
+  }
+  if (rep.gyro_matrix_used) {
+    std::printf("  gyro matrix       fitted on %zu moves, misfit %.3f deg RMS (%.3f deg before)\n", rep.gyro_fit.moves,
+                rep.gyro_fit.residual_deg, rep.gyro_fit.residual_before_deg);
+  } else {
+    std::printf("  gyro matrix       not fitted%s%s\n", rep.gyro_fit.reasons.empty() ? "" : ": ",
+                rep.gyro_fit.reasons.empty() ? "" : rep.gyro_fit.reasons.front().c_str());
+  }
   std::printf("  heading error     before ~%.2f deg RMS (vs calibration %08x), after ~%.2f deg (from the residual)\n",
               rep.heading_change_rms_deg, previous.id, rep.heading_error_after_deg);
   std::printf("  new calibration   %08x; %s\n", rep.model.id, applied.c_str());

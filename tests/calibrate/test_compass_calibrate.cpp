@@ -76,6 +76,10 @@ TEST(CompassCalibrate, ATumbleFromAFilePassesAndRecoversTheDistortion) {
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(hi[std::size_t(i)].get<double>(), hard[i], 0.2);
   EXPECT_GT(j["heading_change_rms_deg"].get<double>(), 1.0);
   EXPECT_LT(j["residual_ut"].get<double>(), 0.3);
+  // A hand tumble has no six faces: the report says so and names the faces missing.
+  EXPECT_EQ(j["accelerometer_method"], "tumble rests");
+  EXPECT_FALSE(j["six_face_missing"].empty());
+  EXPECT_TRUE(j["gyro_matrix_fitted"].is_boolean());
   std::ifstream p(svg);
   std::stringstream ss;
   ss << p.rdbuf();
