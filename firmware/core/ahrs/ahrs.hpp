@@ -21,6 +21,7 @@
 
 #include "core/ahrs/ahrs_settings.hpp"
 #include "core/ahrs/bias_kalman.hpp"
+#include "core/ahrs/growing_mean.hpp"
 #include "core/ahrs/latency_estimator.hpp"
 #include "core/ahrs/lowpass.hpp"
 #include "core/ahrs/sample_period.hpp"
@@ -43,8 +44,10 @@ struct AhrsState {
   T mag_ref_dip_rad{};           // learned reference dip (positive: field points down)
   T mag_reject_time_s{};         // how long the magnetometer has been rejected
   T mag_latency_s{};             // learned delay of the magnetometer behind the gyroscope
+  T rest_averaging_s{};          // rest hold: time the accelerometer average spans (0: no hold)
   std::uint32_t non_finite_readings{0};  // readings dropped because a component was NaN/inf
   bool at_rest{false};
+  bool rest_hold{false};         // at rest, gyroscope not integrated, attitude from the averages
   bool mag_disturbed{true};
   bool acc_rejected{false};
 };
@@ -107,7 +110,11 @@ class Ahrs final : public Estimator<T> {
     bias_.reset(square(deg(settings_.bias_sigma_init_deg_s)));
     state_.gyro_bias_sigma_rad_s = bias_.sigma();
     rest_gyro_lp_value_ = Vec3<T>{};
-    rest_time_s_ = T(0);
+    rest_time_s_ = hold_time_s_ = T(0);
+    rest_acc_mean_.restart();
+    rest_mag_n_ = T(0);
+    hold_rot_ = Vec3<T>{};
+    rest_az_mean_ = T(0);
     mag_candidate_norm_ = T(-1);
     mag_candidate_dip_ = T(0);
     mag_candidate_time_s_ = T(0);
@@ -173,7 +180,7 @@ class Ahrs final : public Estimator<T> {
     // The gyroscope's reading describes the motion gyro_latency_s ago (its decimation and
     // low-pass group delay), and integrating each reading over the period that ends at it
     // already puts the attitude half a period ahead: predict over the difference.
-    if (settings_.gyro_latency_s > 0.0f && gyro_period_.known()) {
+    if (settings_.gyro_latency_s > 0.0f && gyro_period_.known() && !state_.rest_hold) {
       const T lead_s = T(settings_.gyro_latency_s) - T(0.5) * gyro_period_.period_s();
       q = q * math::from_rotation_vector(lead_s * (last_gyro_ - state_.gyro_bias_rad_s));
     }
@@ -193,6 +200,7 @@ class Ahrs final : public Estimator<T> {
     acc_dt_s_ = dt;
     acc_lp_.configure(T(settings_.tau_acc_s), dt);
     rest_acc_lp_.configure(T(settings_.rest_filter_tau_s), dt);
+    rest_acc_n_max_ = T(settings_.rest_max_averaging_s) / dt;
     motion_r_lp_.configure(T(settings_.tau_acc_s), dt);
     motion_bias_lp_.configure(T(settings_.tau_acc_s), dt);
     // Bias Kalman filter, per accelerometer update. The process noise lets the bias uncertainty
@@ -212,6 +220,9 @@ class Ahrs final : public Estimator<T> {
     mag_norm_dip_lp_.configure(T(settings_.mag_current_tau_s), dt);
     k_mag_ = gain_for(T(settings_.tau_mag_s), dt);
     k_mag_ref_ = gain_for(T(settings_.mag_ref_tau_s), dt);
+    k_rest_dis_ = gain_for(T(settings_.rest_departure_tau_s), dt);
+    rest_mag_n_max_ = T(settings_.rest_max_averaging_s) / dt;
+    rest_mag_n0_ = T(settings_.rest_heading_prior_s) / dt;
     mag_latency_gains_ = LatencyEstimator<T, kHist>::gains(settings_.latency, dt);
   }
   // First-order filter gain for time constant tau at period dt.
@@ -219,6 +230,46 @@ class Ahrs final : public Estimator<T> {
   static T gain_for(T tau, T dt) {
     if (!(tau > T(0))) return T(1);
     return -math::expm1(-dt / tau);
+  }
+
+  // A bias-corrected mean rate beyond what the known bias explains: a slow, steady rotation.
+  bool slow_rotation() const {
+    if (!(settings_.rest_rate_threshold_deg_s > 0.0f)) return false;
+    const T sigma = state_.gyro_bias_sigma_rad_s;
+    if (!(sigma < deg(settings_.bias_sigma_motion_deg_s) * T(1.5))) return false;
+    T th = deg(settings_.rest_rate_threshold_deg_s);
+    if (T(3) * sigma > th) th = T(3) * sigma;
+    const Vec3<T> d = rest_gyro_lp_value_ - state_.gyro_bias_rad_s;
+    return math::dot(d, d) >= th * th;
+  }
+  // The direction of `recent` differs from that of `mean` by more than the departure angle.
+  bool departed(const Vec3<T>& recent, const Vec3<T>& mean) const {
+    const Vec3<T> c = math::cross(recent, mean);
+    const T th = deg(settings_.rest_departure_deg);
+    return math::dot(c, c) > th * th * math::dot(recent, recent) * math::dot(mean, mean);
+  }
+  // Motion: rest, the hold and its averages restart.
+  void end_rest() {
+    rest_time_s_ = T(0);
+    state_.at_rest = false;
+    end_hold();
+  }
+  // Motion too small for the rest detector, or a departure from the averages: the hold and its
+  // averages restart (rest for the bias goes on). A hold ends with the motion seen since it
+  // began, and the inclination filter restarts from the average.
+  void end_hold() {
+    hold_time_s_ = T(0);
+    if (state_.rest_hold) {
+      const Vec3<T> acc_i = math::rotate(q_gyr_, rest_acc_mean_.mean());
+      const T ai[3] = {acc_i.x, acc_i.y, acc_i.z};
+      if (rest_acc_mean_.count() > T(0)) acc_lp_.set(ai);
+      q_gyr_ = math::normalized(q_gyr_ * math::from_rotation_vector(hold_rot_));
+      hold_rot_ = Vec3<T>{};
+      state_.rest_hold = false;
+      state_.rest_averaging_s = T(0);
+    }
+    rest_acc_mean_.restart();
+    rest_mag_n_ = T(0);
   }
 
   void update_gyro(const SensorReading<T>& r) {
@@ -238,14 +289,22 @@ class Ahrs final : public Estimator<T> {
     const T dev = square(g.x - lp[0]) + square(g.y - lp[1]) + square(g.z - lp[2]);
     const T clip = deg(settings_.bias_clip_deg_s);
     if (dev >= square(deg(settings_.rest_gyro_threshold_deg_s)) || std::fabs(lp[0]) > clip ||
-        std::fabs(lp[1]) > clip || std::fabs(lp[2]) > clip) {
-      rest_time_s_ = T(0);
-      state_.at_rest = false;
+        std::fabs(lp[1]) > clip || std::fabs(lp[2]) > clip || slow_rotation()) {
+      end_rest();
     }
     // Strapdown integration (exact for a constant rate over the step).
     const Vec3<T> w = g - state_.gyro_bias_rad_s;
     last_gyro_ = g;
-    if (dt > T(0)) {
+    if (dt > T(0) && state_.rest_hold) {
+      // Held: the true rate is zero. Only the deviation from the rest mean is kept (bounded, and
+      // free of the bias), so the first instants of a motion are not lost when the hold ends.
+      hold_rot_ = hold_rot_ + dt * (g - rest_gyro_lp_value_);
+      const T th = deg(settings_.rest_hold_motion_deg);
+      if (math::dot(hold_rot_, hold_rot_) > th * th) end_hold();
+      hist_q_[hist_head_] = q_gyr_;
+      hist_head_ = (hist_head_ + 1) % kHist;
+      if (hist_count_ < kHist) ++hist_count_;
+    } else if (dt > T(0)) {
       q_gyr_ = math::normalized(q_gyr_ * math::from_rotation_vector(dt * w));
       hist_q_[hist_head_] = q_gyr_;
       hist_head_ = (hist_head_ + 1) % kHist;
@@ -276,19 +335,33 @@ class Ahrs final : public Estimator<T> {
       const T* lp = rest_acc_lp_.step(av);
       const T dev = square(a.x - lp[0]) + square(a.y - lp[1]) + square(a.z - lp[2]);
       if (dev >= square(T(settings_.rest_acc_threshold_m_s2))) {
-        rest_time_s_ = T(0);
-        state_.at_rest = false;
+        end_rest();
       } else {
+        // Still: average in the body frame from the first still sample on.
         rest_time_s_ += acc_dt_s_;
-        if (rest_time_s_ >= T(settings_.rest_min_time_s)) state_.at_rest = true;
+        hold_time_s_ += acc_dt_s_;
+        rest_acc_mean_.add(a, rest_acc_n_max_);
+        if (state_.rest_hold && departed(Vec3<T>{lp[0], lp[1], lp[2]}, rest_acc_mean_.mean())) end_hold();
+        if (rest_time_s_ >= T(settings_.rest_min_time_s)) {
+          state_.at_rest = true;
+          if (settings_.rest_hold && !state_.rest_hold && hold_time_s_ >= T(settings_.rest_min_time_s)) {
+            state_.rest_hold = true;
+            hold_rot_ = Vec3<T>{};
+            rest_az_mean_ = T(0);
+            rest_mag_n_ = T(0);
+          }
+        }
       }
     }
 
-    // Low-pass the accelerometer in the almost-inertial frame, then bring it into E6.
+    // Low-pass the accelerometer in the almost-inertial frame, then bring it into E6. Held at
+    // rest: the body-frame average instead (the frame I does not move then).
     const Vec3<T> acc_i = math::rotate(q_gyr_, a);
     const T ai[3] = {acc_i.x, acc_i.y, acc_i.z};
     const T* lp = acc_lp_.step(ai);
-    const Vec3<T> acc_lp_i{lp[0], lp[1], lp[2]};
+    const Vec3<T> acc_lp_i =
+        state_.rest_hold ? math::rotate(q_gyr_, rest_acc_mean_.mean()) : Vec3<T>{lp[0], lp[1], lp[2]};
+    state_.rest_averaging_s = state_.rest_hold ? rest_acc_mean_.count() * acc_dt_s_ : T(0);
     Vec3<T> acc_e = math::rotate(q_acc_, acc_lp_i);
     const T n = math::norm(acc_e);
     if (!(n > T(0))) return;
@@ -374,7 +447,26 @@ class Ahrs final : public Estimator<T> {
     }
 
     // Disagreement between the field's azimuth in E6 and the current heading offset.
-    const T dis = math::wrap_pi(std::atan2(mag_e.x, mag_e.y) - state_.heading_offset_rad);
+    const T azimuth = std::atan2(mag_e.x, mag_e.y);
+    const T dis = math::wrap_pi(azimuth - state_.heading_offset_rad);
+    // Held at rest with the field usable (undisturbed, or no reference to judge it by yet): a
+    // field whose recent azimuth leaves its average since the hold began is a rotation the gyro
+    // tests missed; else the heading is a growing average of the field's azimuth, the estimate so
+    // far counting as rest_heading_prior_s of samples.
+    const bool usable = !settings_.mag_disturbance_rejection || !state_.mag_disturbed || state_.mag_ref_norm_ut == T(0);
+    bool held = false;
+    if (state_.rest_hold && usable) {
+      if (rest_mag_n_ == T(0)) rest_az_ref_ = azimuth;
+      const T rel = math::wrap_pi(azimuth - rest_az_ref_);
+      if (rest_mag_n_ < rest_mag_n_max_) rest_mag_n_ += T(1);  // bounded window, bounded count
+      rest_az_mean_ += (rel - rest_az_mean_) / rest_mag_n_;
+      rest_az_lp_ = rest_mag_n_ == T(1) ? rel : rest_az_lp_ + k_rest_dis_ * (rel - rest_az_lp_);
+      if (std::fabs(rest_az_lp_ - rest_az_mean_) > deg(settings_.rest_departure_deg)) {
+        end_hold();
+      } else {
+        held = true;
+      }
+    }
     T k = k_mag_;
     if (settings_.mag_disturbance_rejection) {
       if (state_.mag_disturbed) {
@@ -388,6 +480,12 @@ class Ahrs final : public Estimator<T> {
         state_.mag_reject_time_s -= T(settings_.mag_rejection_factor) * dt;
         if (state_.mag_reject_time_s < T(0)) state_.mag_reject_time_s = T(0);
       }
+    }
+    if (held) {
+      k = T(1) / (rest_mag_n0_ + rest_mag_n_);
+      if (k < T(1) / rest_mag_n_max_) k = T(1) / rest_mag_n_max_;
+    } else if (state_.rest_hold) {
+      k = T(0);  // held and the field unusable: nothing moves the heading
     }
     // Fast initial convergence: gain at least 1/N for the N-th sample while N < tau/dt.
     if (k_mag_init_ != T(0)) {
@@ -473,7 +571,13 @@ class Ahrs final : public Estimator<T> {
   T sin_anomaly_heading_{};
   T acc_dt_s_{T(0.01)}, mag_dt_s_{T(0.01)};
   Vec3<T> rest_gyro_lp_value_{};
-  T rest_time_s_{};
+  T rest_time_s_{}, hold_time_s_{};
+  // Rest hold: body-frame averages since the stillness began, their longest windows (samples),
+  // the motion seen while held, and the smoothed field azimuth against the average.
+  GrowingMean<T> rest_acc_mean_{};
+  T rest_acc_n_max_{1}, rest_mag_n_max_{1}, rest_mag_n_{0}, rest_mag_n0_{1};
+  Vec3<T> hold_rot_{};
+  T rest_az_ref_{}, rest_az_mean_{}, rest_az_lp_{}, k_rest_dis_{};
   T mag_candidate_norm_{}, mag_candidate_dip_{}, mag_candidate_time_s_{}, mag_undisturbed_time_s_{};
   T k_mag_init_{};
   T heading_var_rad2_{};  // variance of the random heading error

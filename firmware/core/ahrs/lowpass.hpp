@@ -89,6 +89,15 @@ class LowPass {
     return y_;
   }
 
+  // Puts the filter at rest on y (no transient from the state it had).
+  void set(const T* y) {
+    for (std::size_t i = 0; i < N; ++i) {
+      y_[i] = y[i];
+      v_[i] = lo_[i] = T(0);
+      sum_[i] = y[i] * T(count_);
+    }
+  }
+
   const T* value() const { return y_; }
   bool averaging() const { return averaging_; }
 
