@@ -21,7 +21,6 @@
 
 #include "core/ahrs/ahrs_settings.hpp"
 #include "core/ahrs/bias_kalman.hpp"
-#include "core/ahrs/growing_mean.hpp"
 #include "core/ahrs/latency_estimator.hpp"
 #include "core/ahrs/lowpass.hpp"
 #include "core/ahrs/sample_period.hpp"
@@ -44,7 +43,6 @@ struct AhrsState {
   T mag_ref_dip_rad{};           // learned reference dip (positive: field points down)
   T mag_reject_time_s{};         // how long the magnetometer has been rejected
   T mag_latency_s{};             // learned delay of the magnetometer behind the gyroscope
-  T rest_averaging_s{};          // rest hold: time the accelerometer average spans (0: no hold)
   std::uint32_t non_finite_readings{0};  // readings dropped because a component was NaN/inf
   bool at_rest{false};
   bool rest_hold{false};         // at rest, gyroscope not integrated, attitude from the averages
@@ -80,7 +78,7 @@ class Ahrs final : public Estimator<T> {
       flags |= kFlagMagDisturbance;
     if (state_.acc_rejected) flags |= kFlagAccRejected;
     if (!have_mag_) flags |= kFlagMagUnavailable;
-    if (state_.gyro_bias_sigma_rad_s < deg(settings_.bias_sigma_motion_deg_s) * T(1.5)) flags |= kFlagGyroBiasConverged;
+    if (state_.gyro_bias_sigma_rad_s < hold_.bias_converged_rad_s) flags |= kFlagGyroBiasConverged;
     if (state_.at_rest) flags |= kFlagAtRest;
     if (gyro_saturated_) flags |= kFlagGyroSaturated;
     out.flags = flags;
@@ -110,11 +108,7 @@ class Ahrs final : public Estimator<T> {
     bias_.reset(square(deg(settings_.bias_sigma_init_deg_s)));
     state_.gyro_bias_sigma_rad_s = bias_.sigma();
     rest_gyro_lp_value_ = Vec3<T>{};
-    rest_time_s_ = hold_time_s_ = T(0);
-    rest_acc_mean_.restart();
-    rest_mag_n_ = T(0);
-    hold_rot_ = Vec3<T>{};
-    rest_az_mean_ = T(0);
+    end_rest();  // state_ is reset: no hold to end, the rest timers and averages restart
     mag_candidate_norm_ = T(-1);
     mag_candidate_dip_ = T(0);
     mag_candidate_time_s_ = T(0);
@@ -128,6 +122,7 @@ class Ahrs final : public Estimator<T> {
     last_gyro_ = Vec3<T>{};
     gyro_saturated_ = false;
     sin_anomaly_heading_ = math::sin(deg(settings_.mag_anomaly_heading_deg));
+
   }
 
   EstimatorId id() const override { return EstimatorId::kAhrs; }
@@ -141,7 +136,7 @@ class Ahrs final : public Estimator<T> {
   static constexpr T kPi = T(3.14159265358979323846);
   static bool finite(const Vec3<T>& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
   // Degrees (the settings' unit) to radians, in T: the float build never touches double.
-  static constexpr T deg(float v) { return T(v) * kPi / T(180); }
+  static constexpr T deg(float v) { return T(v) * (kPi / T(180)); }  // one multiplication
   template <typename U>
   static U square(U v) { return v * v; }
 
@@ -195,12 +190,16 @@ class Ahrs final : public Estimator<T> {
   // double operation here links the soft-double library and double libm into the image.
   void configure_gyro_filters(T dt) {
     rest_gyro_lp_.configure(T(settings_.rest_filter_tau_s), dt);
+    // Rate-independent thresholds too: this runs once from reset() and keeps it small.
+    hold_.rate_rad_s = deg(settings_.rest_rate_threshold_deg_s);
+    hold_.bias_converged_rad_s = deg(settings_.bias_sigma_motion_deg_s) * T(1.5);
+    hold_.departure_rad2 = square(deg(settings_.rest_departure_deg));
+    hold_.motion_rad2 = square(deg(settings_.rest_hold_motion_deg));
   }
   void configure_acc_filters(T dt) {
     acc_dt_s_ = dt;
-    acc_lp_.configure(T(settings_.tau_acc_s), dt);
+    configure_acc_lp();
     rest_acc_lp_.configure(T(settings_.rest_filter_tau_s), dt);
-    rest_acc_n_max_ = T(settings_.rest_max_averaging_s) / dt;
     motion_r_lp_.configure(T(settings_.tau_acc_s), dt);
     motion_bias_lp_.configure(T(settings_.tau_acc_s), dt);
     // Bias Kalman filter, per accelerometer update. The process noise lets the bias uncertainty
@@ -215,14 +214,19 @@ class Ahrs final : public Estimator<T> {
     const T p_rest = square(deg(settings_.bias_sigma_rest_deg_s));
     bias_rest_w_ = square(p_rest) / bias_v_ + p_rest;
   }
+  // Held, the inclination filter is the growing average (time constant rest_max_averaging_s).
+  void configure_acc_lp() {
+    acc_lp_.configure(T(state_.rest_hold ? settings_.rest_max_averaging_s : settings_.tau_acc_s), acc_dt_s_);
+  }
   void configure_mag_filters(T dt) {
     mag_dt_s_ = dt;
     mag_norm_dip_lp_.configure(T(settings_.mag_current_tau_s), dt);
     k_mag_ = gain_for(T(settings_.tau_mag_s), dt);
     k_mag_ref_ = gain_for(T(settings_.mag_ref_tau_s), dt);
-    k_rest_dis_ = gain_for(T(settings_.rest_departure_tau_s), dt);
-    rest_mag_n_max_ = T(settings_.rest_max_averaging_s) / dt;
-    rest_mag_n0_ = T(settings_.rest_heading_prior_s) / dt;
+    hold_.k_az_lp = gain_for(T(2) * T(settings_.rest_filter_tau_s), dt);
+    hold_.mag_n_max = T(settings_.rest_max_averaging_s) / dt;
+    hold_.mag_n0 = T(settings_.tau_mag_s) / dt;
+    hold_.k_mag_min = T(1) / hold_.mag_n_max;
     mag_latency_gains_ = LatencyEstimator<T, kHist>::gains(settings_.latency, dt);
   }
   // First-order filter gain for time constant tau at period dt.
@@ -234,23 +238,11 @@ class Ahrs final : public Estimator<T> {
 
   // A bias-corrected mean rate beyond what the known bias explains: a slow, steady rotation.
   bool slow_rotation() const {
-    if (!(settings_.rest_rate_threshold_deg_s > 0.0f)) return false;
-    const T sigma = state_.gyro_bias_sigma_rad_s;
-    if (!(sigma < deg(settings_.bias_sigma_motion_deg_s) * T(1.5))) return false;
-    T th = deg(settings_.rest_rate_threshold_deg_s);
-    if (T(3) * sigma > th) th = T(3) * sigma;
     const Vec3<T> d = rest_gyro_lp_value_ - state_.gyro_bias_rad_s;
-    return math::dot(d, d) >= th * th;
-  }
-  // The direction of `recent` differs from that of `mean` by more than the departure angle.
-  bool departed(const Vec3<T>& recent, const Vec3<T>& mean) const {
-    const Vec3<T> c = math::cross(recent, mean);
-    const T th = deg(settings_.rest_departure_deg);
-    return math::dot(c, c) > th * th * math::dot(recent, recent) * math::dot(mean, mean);
+    return T(3) * state_.gyro_bias_sigma_rad_s < hold_.rate_rad_s && math::dot(d, d) >= square(hold_.rate_rad_s);
   }
   // Motion: rest, the hold and its averages restart.
   void end_rest() {
-    rest_time_s_ = T(0);
     state_.at_rest = false;
     end_hold();
   }
@@ -258,18 +250,14 @@ class Ahrs final : public Estimator<T> {
   // averages restart (rest for the bias goes on). A hold ends with the motion seen since it
   // began, and the inclination filter restarts from the average.
   void end_hold() {
-    hold_time_s_ = T(0);
+    rest_time_s_ = T(0);  // at_rest (for the bias) stays; the hold restarts after rest_min_time_s
     if (state_.rest_hold) {
-      const Vec3<T> acc_i = math::rotate(q_gyr_, rest_acc_mean_.mean());
-      const T ai[3] = {acc_i.x, acc_i.y, acc_i.z};
-      if (rest_acc_mean_.count() > T(0)) acc_lp_.set(ai);
-      q_gyr_ = math::normalized(q_gyr_ * math::from_rotation_vector(hold_rot_));
-      hold_rot_ = Vec3<T>{};
+      q_gyr_ = math::normalized(q_gyr_ * math::from_rotation_vector(hold_.rot));
+      hold_.rot = Vec3<T>{};
       state_.rest_hold = false;
-      state_.rest_averaging_s = T(0);
+      configure_acc_lp();  // goes on from the average
     }
-    rest_acc_mean_.restart();
-    rest_mag_n_ = T(0);
+    hold_.mag_n = T(0);
   }
 
   void update_gyro(const SensorReading<T>& r) {
@@ -295,17 +283,15 @@ class Ahrs final : public Estimator<T> {
     // Strapdown integration (exact for a constant rate over the step).
     const Vec3<T> w = g - state_.gyro_bias_rad_s;
     last_gyro_ = g;
-    if (dt > T(0) && state_.rest_hold) {
-      // Held: the true rate is zero. Only the deviation from the rest mean is kept (bounded, and
-      // free of the bias), so the first instants of a motion are not lost when the hold ends.
-      hold_rot_ = hold_rot_ + dt * (g - rest_gyro_lp_value_);
-      const T th = deg(settings_.rest_hold_motion_deg);
-      if (math::dot(hold_rot_, hold_rot_) > th * th) end_hold();
-      hist_q_[hist_head_] = q_gyr_;
-      hist_head_ = (hist_head_ + 1) % kHist;
-      if (hist_count_ < kHist) ++hist_count_;
-    } else if (dt > T(0)) {
-      q_gyr_ = math::normalized(q_gyr_ * math::from_rotation_vector(dt * w));
+    if (dt > T(0)) {
+      if (state_.rest_hold) {
+        // Held: the true rate is zero. Only the deviation from the rest mean is kept (bounded,
+        // free of the bias), so the first instants of a motion are not lost when the hold ends.
+        hold_.rot = hold_.rot + dt * (g - rest_gyro_lp_value_);
+        if (math::dot(hold_.rot, hold_.rot) > hold_.motion_rad2) end_hold();
+      } else {
+        q_gyr_ = math::normalized(q_gyr_ * math::from_rotation_vector(dt * w));
+      }
       hist_q_[hist_head_] = q_gyr_;
       hist_head_ = (hist_head_ + 1) % kHist;
       if (hist_count_ < kHist) ++hist_count_;
@@ -339,29 +325,28 @@ class Ahrs final : public Estimator<T> {
       } else {
         // Still: average in the body frame from the first still sample on.
         rest_time_s_ += acc_dt_s_;
-        hold_time_s_ += acc_dt_s_;
-        rest_acc_mean_.add(a, rest_acc_n_max_);
-        if (state_.rest_hold && departed(Vec3<T>{lp[0], lp[1], lp[2]}, rest_acc_mean_.mean())) end_hold();
         if (rest_time_s_ >= T(settings_.rest_min_time_s)) {
           state_.at_rest = true;
-          if (settings_.rest_hold && !state_.rest_hold && hold_time_s_ >= T(settings_.rest_min_time_s)) {
+          if (settings_.rest_hold && !state_.rest_hold) {
+            // The inclination filter becomes a running mean (then a low-pass of the longest
+            // averaging time), its value so far counting as rest_filter_tau_s of samples.
             state_.rest_hold = true;
-            hold_rot_ = Vec3<T>{};
-            rest_az_mean_ = T(0);
-            rest_mag_n_ = T(0);
+            hold_.rot = Vec3<T>{};
+            hold_.az_mean = hold_.az_lp = T(0);
+            hold_.mag_n = T(0);
+            configure_acc_lp();
+            acc_lp_.restart_average(T(settings_.rest_filter_tau_s) / acc_dt_s_);
           }
         }
       }
     }
 
-    // Low-pass the accelerometer in the almost-inertial frame, then bring it into E6. Held at
-    // rest: the body-frame average instead (the frame I does not move then).
+    // Low-pass the accelerometer in the almost-inertial frame, then bring it into E6 (held at
+    // rest, I does not move: the low-pass is then the average since the hold began).
     const Vec3<T> acc_i = math::rotate(q_gyr_, a);
     const T ai[3] = {acc_i.x, acc_i.y, acc_i.z};
     const T* lp = acc_lp_.step(ai);
-    const Vec3<T> acc_lp_i =
-        state_.rest_hold ? math::rotate(q_gyr_, rest_acc_mean_.mean()) : Vec3<T>{lp[0], lp[1], lp[2]};
-    state_.rest_averaging_s = state_.rest_hold ? rest_acc_mean_.count() * acc_dt_s_ : T(0);
+    const Vec3<T> acc_lp_i{lp[0], lp[1], lp[2]};
     Vec3<T> acc_e = math::rotate(q_acc_, acc_lp_i);
     const T n = math::norm(acc_e);
     if (!(n > T(0))) return;
@@ -450,18 +435,18 @@ class Ahrs final : public Estimator<T> {
     const T azimuth = std::atan2(mag_e.x, mag_e.y);
     const T dis = math::wrap_pi(azimuth - state_.heading_offset_rad);
     // Held at rest with the field usable (undisturbed, or no reference to judge it by yet): a
-    // field whose recent azimuth leaves its average since the hold began is a rotation the gyro
-    // tests missed; else the heading is a growing average of the field's azimuth, the estimate so
-    // far counting as rest_heading_prior_s of samples.
+    // field whose recent azimuth (over 2 rest_filter_tau_s) leaves its average since the hold
+    // began is a rotation the gyro tests missed; else the heading is a growing average of the
+    // field's azimuth, the estimate so far counting as tau_mag_s of samples (no jump at the start).
     const bool usable = !settings_.mag_disturbance_rejection || !state_.mag_disturbed || state_.mag_ref_norm_ut == T(0);
     bool held = false;
     if (state_.rest_hold && usable) {
-      if (rest_mag_n_ == T(0)) rest_az_ref_ = azimuth;
-      const T rel = math::wrap_pi(azimuth - rest_az_ref_);
-      if (rest_mag_n_ < rest_mag_n_max_) rest_mag_n_ += T(1);  // bounded window, bounded count
-      rest_az_mean_ += (rel - rest_az_mean_) / rest_mag_n_;
-      rest_az_lp_ = rest_mag_n_ == T(1) ? rel : rest_az_lp_ + k_rest_dis_ * (rel - rest_az_lp_);
-      if (std::fabs(rest_az_lp_ - rest_az_mean_) > deg(settings_.rest_departure_deg)) {
+      if (hold_.mag_n == T(0)) hold_.az_ref = azimuth;
+      const T rel = math::wrap_pi(azimuth - hold_.az_ref);
+      if (hold_.mag_n < hold_.mag_n_max) hold_.mag_n += T(1);  // bounded window, bounded count
+      hold_.az_mean += (rel - hold_.az_mean) / hold_.mag_n;
+      hold_.az_lp += hold_.k_az_lp * (rel - hold_.az_lp);  // both start at the first (rel 0)
+      if (square(hold_.az_lp - hold_.az_mean) > hold_.departure_rad2) {
         end_hold();
       } else {
         held = true;
@@ -482,8 +467,8 @@ class Ahrs final : public Estimator<T> {
       }
     }
     if (held) {
-      k = T(1) / (rest_mag_n0_ + rest_mag_n_);
-      if (k < T(1) / rest_mag_n_max_) k = T(1) / rest_mag_n_max_;
+      k = T(1) / (hold_.mag_n0 + hold_.mag_n);
+      if (k < hold_.k_mag_min) k = hold_.k_mag_min;
     } else if (state_.rest_hold) {
       k = T(0);  // held and the field unusable: nothing moves the heading
     }
@@ -569,15 +554,18 @@ class Ahrs final : public Estimator<T> {
   T bias_v_{}, bias_motion_w_{}, bias_vertical_w_{}, bias_rest_w_{};
   T k_mag_{}, k_mag_ref_{};
   T sin_anomaly_heading_{};
-  T acc_dt_s_{T(0.01)}, mag_dt_s_{T(0.01)};
+  T acc_dt_s_{}, mag_dt_s_{};  // set by reset()
   Vec3<T> rest_gyro_lp_value_{};
-  T rest_time_s_{}, hold_time_s_{};
-  // Rest hold: body-frame averages since the stillness began, their longest windows (samples),
-  // the motion seen while held, and the smoothed field azimuth against the average.
-  GrowingMean<T> rest_acc_mean_{};
-  T rest_acc_n_max_{1}, rest_mag_n_max_{1}, rest_mag_n_{0}, rest_mag_n0_{1};
-  Vec3<T> hold_rot_{};
-  T rest_az_ref_{}, rest_az_mean_{}, rest_az_lp_{}, k_rest_dis_{};
+  T rest_time_s_{};
+  // Rest hold, in one trivially copyable block (the device constructs and copies the estimator:
+  // one memset and one memcpy instead of a store per member).
+  struct HoldState {
+    Vec3<T> rot;                 // rotation seen beyond the rest mean while held (rad)
+    T mag_n, mag_n_max, mag_n0;  // field samples in the average, its longest window, the prior's weight
+    T k_mag_min;                 // smallest heading gain (1 / mag_n_max)
+    T az_ref, az_mean, az_lp, k_az_lp;  // field azimuth: first, average and recent (rad), recent's gain
+    T rate_rad_s, departure_rad2, motion_rad2, bias_converged_rad_s;  // thresholds
+  } hold_{};
   T mag_candidate_norm_{}, mag_candidate_dip_{}, mag_candidate_time_s_{}, mag_undisturbed_time_s_{};
   T k_mag_init_{};
   T heading_var_rad2_{};  // variance of the random heading error

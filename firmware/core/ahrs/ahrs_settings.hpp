@@ -30,20 +30,18 @@ struct AhrsSettings {
   float rest_filter_tau_s = 0.5f;       // low-pass the deviations are measured from
   float rest_gyro_threshold_deg_s = 2.0f;
   float rest_acc_threshold_m_s2 = 0.5f;
-  // Once the bias is known (sigma below 1.5 x bias_sigma_motion), a bias-corrected mean rate above
-  // max(this, 3 sigma) is a slow rotation (a ship turning), not rest. 0 = off.
+  // Once the bias is known to a third of this (3 sigma below it), a bias-corrected mean rate above
+  // it is a slow rotation (a ship turning), not rest. 0 = off.
   float rest_rate_threshold_deg_s = 0.2f;
   // Rest hold: at rest the true rate is zero, so the gyroscope is not integrated (its noise would
   // random-walk the attitude); the attitude is the average of accelerometer and field since the
   // stillness began, averaged over a time that grows to rest_max_averaging_s. Left at once when
-  // the rest detector sees motion, or when the recent accelerometer or field depart from their
-  // averages by more than rest_departure_deg (a rotation too slow for the gyro tests).
+  // the rest detector sees motion, when the gyro sees a rotation beyond the rest mean, or when the
+  // field's azimuth departs from its average (a rotation too slow for the gyro tests).
   bool rest_hold = true;
   float rest_max_averaging_s = 60.0f;
-  float rest_heading_prior_s = 9.0f;    // weight of the heading estimate in the rest average
-  float rest_departure_deg = 0.3f;
+  float rest_departure_deg = 0.3f;      // field azimuth over 1 s against its average since the hold began
   float rest_hold_motion_deg = 0.1f;    // rotation beyond the rest mean, seen by the gyro, that ends a hold
-  float rest_departure_tau_s = 1.0f;    // smoothing of the field azimuth compared with the average
   // Magnetic disturbance rejection (field norm and dip against a learned reference).
   bool mag_disturbance_rejection = true;
   float mag_current_tau_s = 0.05f;      // smoothing of the measured norm and dip

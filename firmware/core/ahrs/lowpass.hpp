@@ -13,8 +13,11 @@
 
 namespace compass::core::ahrs {
 
-template <typename T, std::size_t N>
-class LowPass {
+// The part that does not depend on the channel count: coefficients and the running-mean start.
+// One copy of configure() and of the step loop serves every LowPass<T, N> (the MCU image holds
+// filters of 2, 3 and 9 channels).
+template <typename T>
+class LowPassCore {
  public:
   // Coefficients for time constant tau_s at sample period dt_s; keeps the filter state, so it
   // may be called again when the measured sample period changes. tau_s <= 0 disables filtering.
@@ -22,10 +25,10 @@ class LowPass {
     tau_s_ = tau_s;
     dt_s_ = dt_s;
     if (!(tau_s > T(0)) || !(dt_s > T(0))) {
-      pass_through_ = true;
+      filtering_ = false;
       return;
     }
-    pass_through_ = false;
+    filtering_ = true;
     // Continuous system on x = (y, v = y'/w): y' = w v, v' = -w (y - u) - 2 zeta w v, with
     // w = sqrt(2) / tau and zeta = 1/sqrt(2): the poles sigma +- i beta are sigma = -1/tau,
     // beta = 1/tau. Computed in T (float on the MCU: no double library), each coefficient
@@ -49,65 +52,82 @@ class LowPass {
     k_vv_ = phi11_minus_1;
   }
 
-  void reset() {
-    for (std::size_t i = 0; i < N; ++i) y_[i] = v_[i] = sum_[i] = lo_[i] = T(0);
+  bool averaging() const { return !averaged_; }
+
+ protected:
+  void reset_n(T* y, T* v, T* sum, T* lo, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) y[i] = v[i] = sum[i] = lo[i] = T(0);
     count_ = 0;
     elapsed_s_ = T(0);
-    averaging_ = true;
+    averaged_ = false;
   }
 
-  // One input sample; returns the filtered output (also available as value()).
-  const T* step(const T* u) {
-    if (pass_through_) {
-      for (std::size_t i = 0; i < N; ++i) y_[i] = u[i];
-      return y_;
+  void step_n(const T* u, T* y, T* v, T* sum, T* lo, std::size_t n) {
+    if (!filtering_) {
+      for (std::size_t i = 0; i < n; ++i) y[i] = u[i];
+      return;
     }
-    if (averaging_) {
+    if (!averaged_) {
       ++count_;
       elapsed_s_ += dt_s_;
-      for (std::size_t i = 0; i < N; ++i) {
-        sum_[i] += u[i];
-        y_[i] = sum_[i] / T(count_);
+      for (std::size_t i = 0; i < n; ++i) {
+        sum[i] += u[i];
+        y[i] = sum[i] / T(count_);
       }
       if (elapsed_s_ >= tau_s_) {
-        averaging_ = false;
-        for (std::size_t i = 0; i < N; ++i) v_[i] = lo_[i] = T(0);
+        averaged_ = true;
+        for (std::size_t i = 0; i < n; ++i) v[i] = lo[i] = T(0);
       }
-      return y_;
+      return;
     }
-    for (std::size_t i = 0; i < N; ++i) {
-      const T err = (u[i] - y_[i]) - lo_[i];
-      const T dy = k_yu_ * err + k_yv_ * v_[i];
-      v_[i] += k_vu_ * err + k_vv_ * v_[i];
-      // Compensated sum: increments far below one ulp of y accumulate in lo_ instead of being
+    for (std::size_t i = 0; i < n; ++i) {
+      const T err = (u[i] - y[i]) - lo[i];
+      const T dy = k_yu_ * err + k_yv_ * v[i];
+      v[i] += k_vu_ * err + k_vv_ * v[i];
+      // Compensated sum: increments far below one ulp of y accumulate in lo instead of being
       // rounded away (else the float filter stalls short of its input).
-      const T inc = dy + lo_[i];
-      const T sum = y_[i] + inc;
-      lo_[i] = inc - (sum - y_[i]);
-      y_[i] = sum;
-    }
-    return y_;
-  }
-
-  // Puts the filter at rest on y (no transient from the state it had).
-  void set(const T* y) {
-    for (std::size_t i = 0; i < N; ++i) {
-      y_[i] = y[i];
-      v_[i] = lo_[i] = T(0);
-      sum_[i] = y[i] * T(count_);
+      const T inc = dy + lo[i];
+      const T total = y[i] + inc;
+      lo[i] = inc - (total - y[i]);
+      y[i] = total;
     }
   }
 
-  const T* value() const { return y_; }
-  bool averaging() const { return averaging_; }
+  void restart_average_n(const T* y, T* sum, std::size_t n, T samples) {
+    count_ = samples > T(1) ? static_cast<unsigned long>(samples) : 1ul;
+    elapsed_s_ = T(count_) * dt_s_;
+    averaged_ = false;
+    for (std::size_t i = 0; i < n; ++i) sum[i] = y[i] * T(count_);
+  }
 
  private:
-  T y_[N]{}, v_[N]{}, sum_[N]{}, lo_[N]{};
   T k_yu_{}, k_yv_{}, k_vu_{}, k_vv_{};
   T tau_s_{0}, dt_s_{0}, elapsed_s_{0};
   unsigned long count_{0};
-  bool averaging_{true};
-  bool pass_through_{true};
+  // Both false when constructed (averaging, passing through), so that a zeroed object is a valid
+  // one: the estimators that hold several filters construct with one memset.
+  bool averaged_{false};
+  bool filtering_{false};
+};
+
+template <typename T, std::size_t N>
+class LowPass : public LowPassCore<T> {
+ public:
+  void reset() { this->reset_n(y_, v_, sum_, lo_, N); }
+
+  // One input sample; returns the filtered output (also available as value()).
+  const T* step(const T* u) {
+    this->step_n(u, y_, v_, sum_, lo_, N);
+    return y_;
+  }
+
+  // Restarts the running mean from the current output, counted as `samples` samples averaged.
+  void restart_average(T samples) { this->restart_average_n(y_, sum_, N, samples); }
+
+  const T* value() const { return y_; }
+
+ private:
+  T y_[N]{}, v_[N]{}, sum_[N]{}, lo_[N]{};
 };
 
 }  // namespace compass::core::ahrs
