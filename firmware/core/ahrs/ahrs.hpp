@@ -225,8 +225,8 @@ class Ahrs final : public Estimator<T> {
     k_mag_ref_ = gain_for(T(settings_.mag_ref_tau_s), dt);
     hold_.k_az_lp = gain_for(T(2) * T(settings_.rest_filter_tau_s), dt);
     hold_.mag_n_max = T(settings_.rest_max_averaging_s) / dt;
-    hold_.mag_n0 = T(settings_.tau_mag_s) / dt;
     hold_.k_mag_min = T(1) / hold_.mag_n_max;
+    hold_.mag_n0 = T(settings_.rest_heading_prior_s) / dt;
     mag_latency_gains_ = LatencyEstimator<T, kHist>::gains(settings_.latency, dt);
   }
   // First-order filter gain for time constant tau at period dt.
@@ -329,13 +329,16 @@ class Ahrs final : public Estimator<T> {
           state_.at_rest = true;
           if (settings_.rest_hold && !state_.rest_hold) {
             // The inclination filter becomes a running mean (then a low-pass of the longest
-            // averaging time), its value so far counting as rest_filter_tau_s of samples.
+            // averaging time), seeded with the rest detector's low-pass of the still samples
+            // (not the inclination filter's, which still holds the errors of the last motion).
             state_.rest_hold = true;
             hold_.rot = Vec3<T>{};
             hold_.az_mean = hold_.az_lp = T(0);
             hold_.mag_n = T(0);
             configure_acc_lp();
-            acc_lp_.restart_average(T(settings_.rest_filter_tau_s) / acc_dt_s_);
+            const Vec3<T> still_i = math::rotate(q_gyr_, Vec3<T>{lp[0], lp[1], lp[2]});
+            const T si[3] = {still_i.x, still_i.y, still_i.z};
+            acc_lp_.restart_average(si, T(settings_.rest_filter_tau_s) / acc_dt_s_);
           }
         }
       }
@@ -437,7 +440,8 @@ class Ahrs final : public Estimator<T> {
     // Held at rest with the field usable (undisturbed, or no reference to judge it by yet): a
     // field whose recent azimuth (over 2 rest_filter_tau_s) leaves its average since the hold
     // began is a rotation the gyro tests missed; else the heading is a growing average of the
-    // field's azimuth, the estimate so far counting as tau_mag_s of samples (no jump at the start).
+    // field's azimuth, the estimate so far counting as rest_heading_prior_s of samples: what the
+    // motion left in the heading (gyro scale errors, drift) goes at once.
     const bool usable = !settings_.mag_disturbance_rejection || !state_.mag_disturbed || state_.mag_ref_norm_ut == T(0);
     bool held = false;
     if (state_.rest_hold && usable) {

@@ -121,8 +121,11 @@ class LowPass : public LowPassCore<T> {
     return y_;
   }
 
-  // Restarts the running mean from the current output, counted as `samples` samples averaged.
-  void restart_average(T samples) { this->restart_average_n(y_, sum_, N, samples); }
+  // Restarts the running mean from y, counted as `samples` samples averaged.
+  void restart_average(const T (&y)[N], T samples) {
+    for (std::size_t i = 0; i < N; ++i) y_[i] = y[i];
+    this->restart_average_n(y_, sum_, N, samples);
+  }
 
   const T* value() const { return y_; }
 
