@@ -238,8 +238,11 @@ class Ahrs final : public Estimator<T> {
 
   // A bias-corrected mean rate beyond what the known bias explains: a slow, steady rotation.
   bool slow_rotation() const {
+    const T sigma = state_.gyro_bias_sigma_rad_s;
+    if (!(hold_.rate_rad_s > T(0)) || !(sigma < hold_.bias_converged_rad_s)) return false;
+    const T th = T(3) * sigma > hold_.rate_rad_s ? T(3) * sigma : hold_.rate_rad_s;
     const Vec3<T> d = rest_gyro_lp_value_ - state_.gyro_bias_rad_s;
-    return T(3) * state_.gyro_bias_sigma_rad_s < hold_.rate_rad_s && math::dot(d, d) >= square(hold_.rate_rad_s);
+    return math::dot(d, d) >= th * th;
   }
   // Motion: rest, the hold and its averages restart.
   void end_rest() {
@@ -323,11 +326,20 @@ class Ahrs final : public Estimator<T> {
       if (dev >= square(T(settings_.rest_acc_threshold_m_s2))) {
         end_rest();
       } else {
-        // Still: average in the body frame from the first still sample on.
         rest_time_s_ += acc_dt_s_;
+        // Held: the recent accelerometer (rest low-pass) against the average since the hold
+        // began (the inclination filter): a difference beyond the departure angle is a tilt
+        // or a slow translation's acceleration, and the gyro is the better guide then.
+        if (state_.rest_hold) {
+          const Vec3<T> d = math::rotate(q_gyr_, Vec3<T>{lp[0], lp[1], lp[2]});
+          const T* m = acc_lp_.value();
+          const Vec3<T> e{d.x - m[0], d.y - m[1], d.z - m[2]};
+          if (math::dot(e, e) > hold_.departure_rad2 * math::dot(d, d)) end_hold();
+        }
         if (rest_time_s_ >= T(settings_.rest_min_time_s)) {
           state_.at_rest = true;
-          if (settings_.rest_hold && !state_.rest_hold) {
+          // Held only with the bias known: else a slow turn cannot be told from rest.
+          if (settings_.rest_hold && !state_.rest_hold && state_.gyro_bias_sigma_rad_s < hold_.bias_converged_rad_s) {
             // The inclination filter becomes a running mean (then a low-pass of the longest
             // averaging time), seeded with the rest detector's low-pass of the still samples
             // (not the inclination filter's, which still holds the errors of the last motion).
@@ -443,15 +455,20 @@ class Ahrs final : public Estimator<T> {
     // field's azimuth, the estimate so far counting as rest_heading_prior_s of samples: what the
     // motion left in the heading (gyro scale errors, drift) goes at once.
     const bool usable = !settings_.mag_disturbance_rejection || !state_.mag_disturbed || state_.mag_ref_norm_ut == T(0);
-    bool held = false;
+    bool held = false, departed = false;
     if (state_.rest_hold && usable) {
       if (hold_.mag_n == T(0)) hold_.az_ref = azimuth;
       const T rel = math::wrap_pi(azimuth - hold_.az_ref);
       if (hold_.mag_n < hold_.mag_n_max) hold_.mag_n += T(1);  // bounded window, bounded count
-      hold_.az_mean += (rel - hold_.az_mean) / hold_.mag_n;
-      hold_.az_lp += hold_.k_az_lp * (rel - hold_.az_lp);  // both start at the first (rel 0)
-      if (square(hold_.az_lp - hold_.az_mean) > hold_.departure_rad2) {
+      const T k_mean = T(1) / hold_.mag_n;
+      hold_.az_mean += k_mean * (rel - hold_.az_mean);
+      // The recent azimuth starts as a running mean too (a first-order filter would remember
+      // its first sample's noise for its whole time constant).
+      hold_.az_lp += (k_mean > hold_.k_az_lp ? k_mean : hold_.k_az_lp) * (rel - hold_.az_lp);
+      // Judged once the average spans the recent window (else its own noise would end the hold).
+      if (hold_.mag_n * hold_.k_az_lp > T(1) && square(hold_.az_lp - hold_.az_mean) > hold_.departure_rad2) {
         end_hold();
+        departed = true;  // a field turning away at rest is suspect: this sample is not used
       } else {
         held = true;
       }
@@ -473,7 +490,7 @@ class Ahrs final : public Estimator<T> {
     if (held) {
       k = T(1) / (hold_.mag_n0 + hold_.mag_n);
       if (k < hold_.k_mag_min) k = hold_.k_mag_min;
-    } else if (state_.rest_hold) {
+    } else if (state_.rest_hold || departed) {
       k = T(0);  // held and the field unusable: nothing moves the heading
     }
     // Fast initial convergence: gain at least 1/N for the N-th sample while N < tau/dt.

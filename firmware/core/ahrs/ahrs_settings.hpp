@@ -30,8 +30,9 @@ struct AhrsSettings {
   float rest_filter_tau_s = 0.5f;       // low-pass the deviations are measured from
   float rest_gyro_threshold_deg_s = 2.0f;
   float rest_acc_threshold_m_s2 = 0.5f;
-  // Once the bias is known to a third of this (3 sigma below it), a bias-corrected mean rate above
-  // it is a slow rotation (a ship turning), not rest. 0 = off.
+  // Once the bias is known (sigma below 1.5 x bias_sigma_motion), a bias-corrected mean rate above
+  // max(this, 3 sigma) is a slow rotation (a ship turning), not rest. 0 = off. (The vertical
+  // bias sigma grows in motion; a steady turn at 0.5 deg/s is told from rest for ~35 min.)
   float rest_rate_threshold_deg_s = 0.2f;
   // Rest hold: at rest the true rate is zero, so the gyroscope is not integrated (its noise would
   // random-walk the attitude); the attitude is the average of accelerometer and field since the
