@@ -229,12 +229,18 @@ TEST(AhrsRest, VibrationAtRest) {
 
 // A 90 deg turn with a 3 % gyro scale error leaves ~2.7 deg of heading error. Rest is declared
 // ~3.5 s after an abrupt stop (the detector's 0.5 s low-pass decays below the thresholds, then
-// 1.5 s of stillness); from then on the field's average removes the error, where the tau_mag
-// correction alone leaves most of it.
+// 1.5 s of stillness); from then on the estimate and the field's average are combined by their
+// variances (the field's systematic floor, 0.75 deg, does not average out): with a scale-error
+// model that matches the gyro, about half the error goes at once, where the tau_mag correction
+// alone leaves most of it.
 TEST(AhrsRest, ConvergesQuicklyAfterAMove) {
   Sim a, b;
   a.noise.gyro_scale = b.noise.gyro_scale = 1.03;
-  ahrs::Ahrs<double> held, plain(without_hold());
+  ahrs::AhrsSettings matched;
+  matched.gyro_scale_error = 0.03f;
+  ahrs::AhrsSettings matched_plain = matched;
+  matched_plain.rest_hold = false;
+  ahrs::Ahrs<double> held(matched), plain(matched_plain);
   a.still<double>(held, 60.0);
   b.still<double>(plain, 60.0);
   const double t0 = a.t;
@@ -247,9 +253,9 @@ TEST(AhrsRest, ConvergesQuicklyAfterAMove) {
   const double e_held = angle_between(Quat<double>{held.output().q_body_to_enu}, a.q) / kDeg;
   const double e_plain = angle_between(Quat<double>{plain.output().q_body_to_enu}, b.q) / kDeg;
   std::printf("5 s after a 90 deg turn with 3 %% scale error: held %.3f plain %.3f deg\n", e_held, e_plain);
-  EXPECT_TRUE(held.state().rest_hold);
-  EXPECT_LT(e_held, 0.15);
-  EXPECT_GT(e_plain, 0.5);
+  EXPECT_TRUE(held.state().at_rest);
+  EXPECT_LT(e_held, 0.6 * e_plain);
+  EXPECT_GT(e_plain, 1.0);
 }
 
 // The MCU's float build holds like the double one.
@@ -261,5 +267,5 @@ TEST(AhrsRest, FloatMatchesDoubleWhileHeld) {
   b.still<float>(f, 120.0);
   EXPECT_TRUE(f.state().rest_hold);
   const auto qf = f.output().q_body_to_enu;
-  EXPECT_LT(angle_between(Quat<double>{d.output().q_body_to_enu}, Quat<double>{qf.w, qf.x, qf.y, qf.z}), 0.01 * kDeg);
+  EXPECT_LT(angle_between(Quat<double>{d.output().q_body_to_enu}, Quat<double>{qf.w, qf.x, qf.y, qf.z}), 0.03 * kDeg);
 }

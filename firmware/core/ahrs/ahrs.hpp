@@ -193,8 +193,10 @@ class Ahrs final : public Estimator<T> {
     // Rate-independent thresholds too: this runs once from reset() and keeps it small.
     hold_.rate_rad_s = deg(settings_.rest_rate_threshold_deg_s);
     hold_.bias_converged_rad_s = deg(settings_.bias_sigma_motion_deg_s) * T(1.5);
-    hold_.departure_rad2 = square(deg(settings_.rest_departure_deg));
+    hold_.departure_rad = deg(settings_.rest_departure_deg);
     hold_.motion_rad2 = square(deg(settings_.rest_hold_motion_deg));
+    hold_.floor2 = square(deg(settings_.mag_heading_floor_deg));
+    hold_.noise2 = square(deg(settings_.mag_heading_noise_deg));
   }
   void configure_acc_filters(T dt) {
     acc_dt_s_ = dt;
@@ -225,8 +227,6 @@ class Ahrs final : public Estimator<T> {
     k_mag_ref_ = gain_for(T(settings_.mag_ref_tau_s), dt);
     hold_.k_az_lp = gain_for(T(2) * T(settings_.rest_filter_tau_s), dt);
     hold_.mag_n_max = T(settings_.rest_max_averaging_s) / dt;
-    hold_.k_mag_min = T(1) / hold_.mag_n_max;
-    hold_.mag_n0 = T(settings_.rest_heading_prior_s) / dt;
     mag_latency_gains_ = LatencyEstimator<T, kHist>::gains(settings_.latency, dt);
   }
   // First-order filter gain for time constant tau at period dt.
@@ -247,6 +247,7 @@ class Ahrs final : public Estimator<T> {
   // Motion: rest, the hold and its averages restart.
   void end_rest() {
     state_.at_rest = false;
+    hold_.vetoed = false;
     end_hold();
   }
   // Motion too small for the rest detector, or a departure from the averages: the hold and its
@@ -327,25 +328,19 @@ class Ahrs final : public Estimator<T> {
         end_rest();
       } else {
         rest_time_s_ += acc_dt_s_;
-        // Held: the recent accelerometer (rest low-pass) against the average since the hold
-        // began (the inclination filter): a difference beyond the departure angle is a tilt
-        // or a slow translation's acceleration, and the gyro is the better guide then.
-        if (state_.rest_hold) {
-          const Vec3<T> d = math::rotate(q_gyr_, Vec3<T>{lp[0], lp[1], lp[2]});
-          const T* m = acc_lp_.value();
-          const Vec3<T> e{d.x - m[0], d.y - m[1], d.z - m[2]};
-          if (math::dot(e, e) > hold_.departure_rad2 * math::dot(d, d)) end_hold();
-        }
         if (rest_time_s_ >= T(settings_.rest_min_time_s)) {
           state_.at_rest = true;
           // Held only with the bias known: else a slow turn cannot be told from rest.
-          if (settings_.rest_hold && !state_.rest_hold && state_.gyro_bias_sigma_rad_s < hold_.bias_converged_rad_s) {
+          if (settings_.rest_hold && !state_.rest_hold && !hold_.vetoed &&
+              state_.gyro_bias_sigma_rad_s < hold_.bias_converged_rad_s) {
             // The inclination filter becomes a running mean (then a low-pass of the longest
             // averaging time), seeded with the rest detector's low-pass of the still samples
             // (not the inclination filter's, which still holds the errors of the last motion).
             state_.rest_hold = true;
             hold_.rot = Vec3<T>{};
             hold_.az_mean = hold_.az_lp = T(0);
+            hold_.prior = state_.heading_offset_rad;
+            hold_.p0 = heading_var_rad2_;
             hold_.mag_n = T(0);
             configure_acc_lp();
             const Vec3<T> still_i = math::rotate(q_gyr_, Vec3<T>{lp[0], lp[1], lp[2]});
@@ -451,9 +446,8 @@ class Ahrs final : public Estimator<T> {
     const T dis = math::wrap_pi(azimuth - state_.heading_offset_rad);
     // Held at rest with the field usable (undisturbed, or no reference to judge it by yet): a
     // field whose recent azimuth (over 2 rest_filter_tau_s) leaves its average since the hold
-    // began is a rotation the gyro tests missed; else the heading is a growing average of the
-    // field's azimuth, the estimate so far counting as rest_heading_prior_s of samples: what the
-    // motion left in the heading (gyro scale errors, drift) goes at once.
+    // began is a rotation the gyro tests missed; else the heading combines the estimate at the
+    // hold's start with the field's growing average.
     const bool usable = !settings_.mag_disturbance_rejection || !state_.mag_disturbed || state_.mag_ref_norm_ut == T(0);
     bool held = false, departed = false;
     if (state_.rest_hold && usable) {
@@ -464,10 +458,18 @@ class Ahrs final : public Estimator<T> {
       hold_.az_mean += k_mean * (rel - hold_.az_mean);
       // The recent azimuth starts as a running mean too (a first-order filter would remember
       // its first sample's noise for its whole time constant).
-      hold_.az_lp += (k_mean > hold_.k_az_lp ? k_mean : hold_.k_az_lp) * (rel - hold_.az_lp);
+      // Each sample moves it by at most the departure angle: a turn is gradual, a jump is a
+      // disturbance the norm/dip test flags a sample or two later.
+      T step = rel - hold_.az_lp;
+      const T cap = hold_.departure_rad;
+      step = step > cap ? cap : (step < -cap ? -cap : step);
+      hold_.az_lp += (k_mean > hold_.k_az_lp ? k_mean : hold_.k_az_lp) * step;
       // Judged once the average spans the recent window (else its own noise would end the hold).
-      if (hold_.mag_n * hold_.k_az_lp > T(1) && square(hold_.az_lp - hold_.az_mean) > hold_.departure_rad2) {
+      if (hold_.mag_n * hold_.k_az_lp > T(1) && std::fabs(hold_.az_lp - hold_.az_mean) > hold_.departure_rad) {
+        // The compass turns slower than the gyro tests see (or the field moves): no more holds
+        // until a motion the rest detector sees; tau_mag tracks the field meanwhile.
         end_hold();
+        hold_.vetoed = true;
         departed = true;  // a field turning away at rest is suspect: this sample is not used
       } else {
         held = true;
@@ -487,10 +489,7 @@ class Ahrs final : public Estimator<T> {
         if (state_.mag_reject_time_s < T(0)) state_.mag_reject_time_s = T(0);
       }
     }
-    if (held) {
-      k = T(1) / (hold_.mag_n0 + hold_.mag_n);
-      if (k < hold_.k_mag_min) k = hold_.k_mag_min;
-    } else if (state_.rest_hold || departed) {
+    if (state_.rest_hold || departed) {
       k = T(0);  // held and the field unusable: nothing moves the heading
     }
     // Fast initial convergence: gain at least 1/N for the N-th sample while N < tau/dt.
@@ -498,6 +497,17 @@ class Ahrs final : public Estimator<T> {
       if (k < k_mag_init_) k = k_mag_init_;
       k_mag_init_ = k_mag_init_ / (k_mag_init_ + T(1));
       if (k_mag_init_ * T(settings_.tau_mag_s) < dt) k_mag_init_ = T(0);
+    }
+    if (held) {
+      // Held: the estimate at the hold's start (variance p0) and the field's average (variance
+      // floor^2 + noise^2 / n: its systematic part does not average out) combined by their
+      // variances. A heading left uncertain by the motion goes to the field at once; a good one
+      // is kept, and no longer drifts with the gyro.
+      const T w = hold_.p0 / (hold_.p0 + hold_.floor2 + hold_.noise2 / hold_.mag_n);
+      state_.heading_offset_rad =
+          math::wrap_pi(hold_.prior + w * math::wrap_pi(hold_.az_ref + hold_.az_mean - hold_.prior));
+      heading_var_rad2_ = (T(1) - w) * hold_.p0;
+      return;
     }
     state_.heading_offset_rad = math::wrap_pi(state_.heading_offset_rad + k * dis);
     if (k > T(0)) {
@@ -582,10 +592,11 @@ class Ahrs final : public Estimator<T> {
   // one memset and one memcpy instead of a store per member).
   struct HoldState {
     Vec3<T> rot;                 // rotation seen beyond the rest mean while held (rad)
-    T mag_n, mag_n_max, mag_n0;  // field samples in the average, its longest window, the prior's weight
-    T k_mag_min;                 // smallest heading gain (1 / mag_n_max)
+    T mag_n, mag_n_max;          // field samples in the average, its longest window
     T az_ref, az_mean, az_lp, k_az_lp;  // field azimuth: first, average and recent (rad), recent's gain
-    T rate_rad_s, departure_rad2, motion_rad2, bias_converged_rad_s;  // thresholds
+    T rate_rad_s, departure_rad, motion_rad2, bias_converged_rad_s;  // thresholds
+    T prior, p0, floor2, noise2;  // heading at the hold's start, its variance; the field's (rad^2)
+    bool vetoed;                  // the field departed: no hold until the next motion
   } hold_{};
   T mag_candidate_norm_{}, mag_candidate_dip_{}, mag_candidate_time_s_{}, mag_undisturbed_time_s_{};
   T k_mag_init_{};

@@ -41,10 +41,6 @@ struct AhrsSettings {
   // field's azimuth departs from its average (a rotation too slow for the gyro tests).
   bool rest_hold = true;
   float rest_max_averaging_s = 60.0f;
-  // Weight of the heading estimate in the rest average, as a time of field samples. Measured on
-  // BROAD and static12 (both improve as it falls from tau_mag_s to 0.1 s; one sample at 286 Hz
-  // is too noisy a start).
-  float rest_heading_prior_s = 0.1f;
   float rest_departure_deg = 0.3f;      // field azimuth over 1 s against its average since the hold began
   float rest_hold_motion_deg = 0.1f;    // rotation beyond the rest mean, seen by the gyro, that ends a hold
   // Magnetic disturbance rejection (field norm and dip against a learned reference).
