@@ -503,9 +503,13 @@ class Ahrs final : public Estimator<T> {
       // floor^2 + noise^2 / n: its systematic part does not average out) combined by their
       // variances. A heading left uncertain by the motion goes to the field at once; a good one
       // is kept, and no longer drifts with the gyro.
-      const T w = hold_.p0 / (hold_.p0 + hold_.floor2 + hold_.noise2 / hold_.mag_n);
-      state_.heading_offset_rad =
-          math::wrap_pi(hold_.prior + w * math::wrap_pi(hold_.az_ref + hold_.az_mean - hold_.prior));
+      const T d = math::wrap_pi(hold_.az_ref + hold_.az_mean - hold_.prior);
+      const T var_field = hold_.floor2 + hold_.noise2 / hold_.mag_n;
+      // A disagreement beyond 3 sigma of both says the estimate's variance was too small (as at
+      // start-up): it is at least that disagreement then.
+      if (d * d > T(9) * (hold_.p0 + var_field)) hold_.p0 = d * d;
+      const T w = hold_.p0 / (hold_.p0 + var_field);
+      state_.heading_offset_rad = math::wrap_pi(hold_.prior + w * d);
       heading_var_rad2_ = (T(1) - w) * hold_.p0;
       return;
     }
