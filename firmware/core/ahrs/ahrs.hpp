@@ -109,6 +109,7 @@ class Ahrs final : public Estimator<T> {
     state_.gyro_bias_sigma_rad_s = bias_.sigma();
     rest_gyro_lp_value_ = Vec3<T>{};
     end_rest();  // state_ is reset: no hold to end, the rest timers and averages restart
+    hold_.moved = false;
     mag_candidate_norm_ = T(-1);
     mag_candidate_dip_ = T(0);
     mag_candidate_time_s_ = T(0);
@@ -248,6 +249,7 @@ class Ahrs final : public Estimator<T> {
   void end_rest() {
     state_.at_rest = false;
     hold_.vetoed = false;
+    hold_.moved = true;
     end_hold();
   }
   // Motion too small for the rest detector, or a departure from the averages: the hold and its
@@ -504,10 +506,9 @@ class Ahrs final : public Estimator<T> {
       // variances. A heading left uncertain by the motion goes to the field at once; a good one
       // is kept, and no longer drifts with the gyro.
       const T d = math::wrap_pi(hold_.az_ref + hold_.az_mean - hold_.prior);
-      const T var_field = hold_.floor2 + hold_.noise2 / hold_.mag_n;
-      // A disagreement beyond 3 sigma of both says the estimate's variance was too small (as at
-      // start-up): it is at least that disagreement then.
-      if (d * d > T(9) * (hold_.p0 + var_field)) hold_.p0 = d * d;
+      // The field's systematic error counts against a heading carried through a motion; one
+      // never moved (switched on and left still) comes from this very field and shares it.
+      const T var_field = (hold_.moved ? hold_.floor2 : T(0)) + hold_.noise2 / hold_.mag_n;
       const T w = hold_.p0 / (hold_.p0 + var_field);
       state_.heading_offset_rad = math::wrap_pi(hold_.prior + w * d);
       heading_var_rad2_ = (T(1) - w) * hold_.p0;
@@ -601,6 +602,7 @@ class Ahrs final : public Estimator<T> {
     T rate_rad_s, departure_rad, motion_rad2, bias_converged_rad_s;  // thresholds
     T prior, p0, floor2, noise2;  // heading at the hold's start, its variance; the field's (rad^2)
     bool vetoed;                  // the field departed: no hold until the next motion
+    bool moved;                   // a motion was seen since reset()
   } hold_{};
   T mag_candidate_norm_{}, mag_candidate_dip_{}, mag_candidate_time_s_{}, mag_undisturbed_time_s_{};
   T k_mag_init_{};
