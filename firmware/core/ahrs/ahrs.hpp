@@ -45,6 +45,7 @@ struct AhrsState {
   T mag_latency_s{};             // learned delay of the magnetometer behind the gyroscope
   std::uint32_t non_finite_readings{0};  // readings dropped because a component was NaN/inf
   bool at_rest{false};
+  bool rest_hold{false};         // at rest, gyroscope not integrated, attitude from the averages
   bool mag_disturbed{true};
   bool acc_rejected{false};
 };
@@ -77,7 +78,7 @@ class Ahrs final : public Estimator<T> {
       flags |= kFlagMagDisturbance;
     if (state_.acc_rejected) flags |= kFlagAccRejected;
     if (!have_mag_) flags |= kFlagMagUnavailable;
-    if (state_.gyro_bias_sigma_rad_s < deg(settings_.bias_sigma_motion_deg_s) * T(1.5)) flags |= kFlagGyroBiasConverged;
+    if (state_.gyro_bias_sigma_rad_s < hold_.bias_converged_rad_s) flags |= kFlagGyroBiasConverged;
     if (state_.at_rest) flags |= kFlagAtRest;
     if (gyro_saturated_) flags |= kFlagGyroSaturated;
     out.flags = flags;
@@ -107,7 +108,8 @@ class Ahrs final : public Estimator<T> {
     bias_.reset(square(deg(settings_.bias_sigma_init_deg_s)));
     state_.gyro_bias_sigma_rad_s = bias_.sigma();
     rest_gyro_lp_value_ = Vec3<T>{};
-    rest_time_s_ = T(0);
+    end_rest();  // state_ is reset: no hold to end, the rest timers and averages restart
+    hold_.moved = false;
     mag_candidate_norm_ = T(-1);
     mag_candidate_dip_ = T(0);
     mag_candidate_time_s_ = T(0);
@@ -121,6 +123,7 @@ class Ahrs final : public Estimator<T> {
     last_gyro_ = Vec3<T>{};
     gyro_saturated_ = false;
     sin_anomaly_heading_ = math::sin(deg(settings_.mag_anomaly_heading_deg));
+
   }
 
   EstimatorId id() const override { return EstimatorId::kAhrs; }
@@ -134,7 +137,7 @@ class Ahrs final : public Estimator<T> {
   static constexpr T kPi = T(3.14159265358979323846);
   static bool finite(const Vec3<T>& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
   // Degrees (the settings' unit) to radians, in T: the float build never touches double.
-  static constexpr T deg(float v) { return T(v) * kPi / T(180); }
+  static constexpr T deg(float v) { return T(v) * (kPi / T(180)); }  // one multiplication
   template <typename U>
   static U square(U v) { return v * v; }
 
@@ -173,7 +176,7 @@ class Ahrs final : public Estimator<T> {
     // The gyroscope's reading describes the motion gyro_latency_s ago (its decimation and
     // low-pass group delay), and integrating each reading over the period that ends at it
     // already puts the attitude half a period ahead: predict over the difference.
-    if (settings_.gyro_latency_s > 0.0f && gyro_period_.known()) {
+    if (settings_.gyro_latency_s > 0.0f && gyro_period_.known() && !state_.rest_hold) {
       const T lead_s = T(settings_.gyro_latency_s) - T(0.5) * gyro_period_.period_s();
       q = q * math::from_rotation_vector(lead_s * (last_gyro_ - state_.gyro_bias_rad_s));
     }
@@ -188,10 +191,17 @@ class Ahrs final : public Estimator<T> {
   // double operation here links the soft-double library and double libm into the image.
   void configure_gyro_filters(T dt) {
     rest_gyro_lp_.configure(T(settings_.rest_filter_tau_s), dt);
+    // Rate-independent thresholds too: this runs once from reset() and keeps it small.
+    hold_.rate_rad_s = deg(settings_.rest_rate_threshold_deg_s);
+    hold_.bias_converged_rad_s = deg(settings_.bias_sigma_motion_deg_s) * T(1.5);
+    hold_.departure_rad = deg(settings_.rest_departure_deg);
+    hold_.motion_rad2 = square(deg(settings_.rest_hold_motion_deg));
+    hold_.floor2 = square(deg(settings_.mag_heading_floor_deg));
+    hold_.noise2 = square(deg(settings_.mag_heading_noise_deg));
   }
   void configure_acc_filters(T dt) {
     acc_dt_s_ = dt;
-    acc_lp_.configure(T(settings_.tau_acc_s), dt);
+    configure_acc_lp();
     rest_acc_lp_.configure(T(settings_.rest_filter_tau_s), dt);
     motion_r_lp_.configure(T(settings_.tau_acc_s), dt);
     motion_bias_lp_.configure(T(settings_.tau_acc_s), dt);
@@ -207,11 +217,17 @@ class Ahrs final : public Estimator<T> {
     const T p_rest = square(deg(settings_.bias_sigma_rest_deg_s));
     bias_rest_w_ = square(p_rest) / bias_v_ + p_rest;
   }
+  // Held, the inclination filter is the growing average (time constant rest_max_averaging_s).
+  void configure_acc_lp() {
+    acc_lp_.configure(T(state_.rest_hold ? settings_.rest_max_averaging_s : settings_.tau_acc_s), acc_dt_s_);
+  }
   void configure_mag_filters(T dt) {
     mag_dt_s_ = dt;
     mag_norm_dip_lp_.configure(T(settings_.mag_current_tau_s), dt);
     k_mag_ = gain_for(T(settings_.tau_mag_s), dt);
     k_mag_ref_ = gain_for(T(settings_.mag_ref_tau_s), dt);
+    hold_.k_az_lp = gain_for(T(2) * T(settings_.rest_filter_tau_s), dt);
+    hold_.mag_n_max = T(settings_.rest_max_averaging_s) / dt;
     mag_latency_gains_ = LatencyEstimator<T, kHist>::gains(settings_.latency, dt);
   }
   // First-order filter gain for time constant tau at period dt.
@@ -219,6 +235,35 @@ class Ahrs final : public Estimator<T> {
   static T gain_for(T tau, T dt) {
     if (!(tau > T(0))) return T(1);
     return -math::expm1(-dt / tau);
+  }
+
+  // A bias-corrected mean rate beyond what the known bias explains: a slow, steady rotation.
+  bool slow_rotation() const {
+    const T sigma = state_.gyro_bias_sigma_rad_s;
+    if (!(hold_.rate_rad_s > T(0)) || !(sigma < hold_.bias_converged_rad_s)) return false;
+    const T th = T(3) * sigma > hold_.rate_rad_s ? T(3) * sigma : hold_.rate_rad_s;
+    const Vec3<T> d = rest_gyro_lp_value_ - state_.gyro_bias_rad_s;
+    return math::dot(d, d) >= th * th;
+  }
+  // Motion: rest, the hold and its averages restart.
+  void end_rest() {
+    state_.at_rest = false;
+    hold_.vetoed = false;
+    hold_.moved = true;
+    end_hold();
+  }
+  // Motion too small for the rest detector, or a departure from the averages: the hold and its
+  // averages restart (rest for the bias goes on). A hold ends with the motion seen since it
+  // began, and the inclination filter restarts from the average.
+  void end_hold() {
+    rest_time_s_ = T(0);  // at_rest (for the bias) stays; the hold restarts after rest_min_time_s
+    if (state_.rest_hold) {
+      q_gyr_ = math::normalized(q_gyr_ * math::from_rotation_vector(hold_.rot));
+      hold_.rot = Vec3<T>{};
+      state_.rest_hold = false;
+      configure_acc_lp();  // goes on from the average
+    }
+    hold_.mag_n = T(0);
   }
 
   void update_gyro(const SensorReading<T>& r) {
@@ -238,15 +283,21 @@ class Ahrs final : public Estimator<T> {
     const T dev = square(g.x - lp[0]) + square(g.y - lp[1]) + square(g.z - lp[2]);
     const T clip = deg(settings_.bias_clip_deg_s);
     if (dev >= square(deg(settings_.rest_gyro_threshold_deg_s)) || std::fabs(lp[0]) > clip ||
-        std::fabs(lp[1]) > clip || std::fabs(lp[2]) > clip) {
-      rest_time_s_ = T(0);
-      state_.at_rest = false;
+        std::fabs(lp[1]) > clip || std::fabs(lp[2]) > clip || slow_rotation()) {
+      end_rest();
     }
     // Strapdown integration (exact for a constant rate over the step).
     const Vec3<T> w = g - state_.gyro_bias_rad_s;
     last_gyro_ = g;
     if (dt > T(0)) {
-      q_gyr_ = math::normalized(q_gyr_ * math::from_rotation_vector(dt * w));
+      if (state_.rest_hold) {
+        // Held: the true rate is zero. Only the deviation from the rest mean is kept (bounded,
+        // free of the bias), so the first instants of a motion are not lost when the hold ends.
+        hold_.rot = hold_.rot + dt * (g - rest_gyro_lp_value_);
+        if (math::dot(hold_.rot, hold_.rot) > hold_.motion_rad2) end_hold();
+      } else {
+        q_gyr_ = math::normalized(q_gyr_ * math::from_rotation_vector(dt * w));
+      }
       hist_q_[hist_head_] = q_gyr_;
       hist_head_ = (hist_head_ + 1) % kHist;
       if (hist_count_ < kHist) ++hist_count_;
@@ -276,15 +327,34 @@ class Ahrs final : public Estimator<T> {
       const T* lp = rest_acc_lp_.step(av);
       const T dev = square(a.x - lp[0]) + square(a.y - lp[1]) + square(a.z - lp[2]);
       if (dev >= square(T(settings_.rest_acc_threshold_m_s2))) {
-        rest_time_s_ = T(0);
-        state_.at_rest = false;
+        end_rest();
       } else {
         rest_time_s_ += acc_dt_s_;
-        if (rest_time_s_ >= T(settings_.rest_min_time_s)) state_.at_rest = true;
+        if (rest_time_s_ >= T(settings_.rest_min_time_s)) {
+          state_.at_rest = true;
+          // Held only with the bias known: else a slow turn cannot be told from rest.
+          if (settings_.rest_hold && !state_.rest_hold && !hold_.vetoed &&
+              state_.gyro_bias_sigma_rad_s < hold_.bias_converged_rad_s) {
+            // The inclination filter becomes a running mean (then a low-pass of the longest
+            // averaging time), seeded with the rest detector's low-pass of the still samples
+            // (not the inclination filter's, which still holds the errors of the last motion).
+            state_.rest_hold = true;
+            hold_.rot = Vec3<T>{};
+            hold_.az_mean = hold_.az_lp = T(0);
+            hold_.prior = state_.heading_offset_rad;
+            hold_.p0 = heading_var_rad2_;
+            hold_.mag_n = T(0);
+            configure_acc_lp();
+            const Vec3<T> still_i = math::rotate(q_gyr_, Vec3<T>{lp[0], lp[1], lp[2]});
+            const T si[3] = {still_i.x, still_i.y, still_i.z};
+            acc_lp_.restart_average(si, T(settings_.rest_filter_tau_s) / acc_dt_s_);
+          }
+        }
       }
     }
 
-    // Low-pass the accelerometer in the almost-inertial frame, then bring it into E6.
+    // Low-pass the accelerometer in the almost-inertial frame, then bring it into E6 (held at
+    // rest, I does not move: the low-pass is then the average since the hold began).
     const Vec3<T> acc_i = math::rotate(q_gyr_, a);
     const T ai[3] = {acc_i.x, acc_i.y, acc_i.z};
     const T* lp = acc_lp_.step(ai);
@@ -374,7 +444,39 @@ class Ahrs final : public Estimator<T> {
     }
 
     // Disagreement between the field's azimuth in E6 and the current heading offset.
-    const T dis = math::wrap_pi(std::atan2(mag_e.x, mag_e.y) - state_.heading_offset_rad);
+    const T azimuth = std::atan2(mag_e.x, mag_e.y);
+    const T dis = math::wrap_pi(azimuth - state_.heading_offset_rad);
+    // Held at rest with the field usable (undisturbed, or no reference to judge it by yet): a
+    // field whose recent azimuth (over 2 rest_filter_tau_s) leaves its average since the hold
+    // began is a rotation the gyro tests missed; else the heading combines the estimate at the
+    // hold's start with the field's growing average.
+    const bool usable = !settings_.mag_disturbance_rejection || !state_.mag_disturbed || state_.mag_ref_norm_ut == T(0);
+    bool held = false, departed = false;
+    if (state_.rest_hold && usable) {
+      if (hold_.mag_n == T(0)) hold_.az_ref = azimuth;
+      const T rel = math::wrap_pi(azimuth - hold_.az_ref);
+      if (hold_.mag_n < hold_.mag_n_max) hold_.mag_n += T(1);  // bounded window, bounded count
+      const T k_mean = T(1) / hold_.mag_n;
+      hold_.az_mean += k_mean * (rel - hold_.az_mean);
+      // The recent azimuth starts as a running mean too (a first-order filter would remember
+      // its first sample's noise for its whole time constant).
+      // Each sample moves it by at most the departure angle: a turn is gradual, a jump is a
+      // disturbance the norm/dip test flags a sample or two later.
+      T step = rel - hold_.az_lp;
+      const T cap = hold_.departure_rad;
+      step = step > cap ? cap : (step < -cap ? -cap : step);
+      hold_.az_lp += (k_mean > hold_.k_az_lp ? k_mean : hold_.k_az_lp) * step;
+      // Judged once the average spans the recent window (else its own noise would end the hold).
+      if (hold_.mag_n * hold_.k_az_lp > T(1) && std::fabs(hold_.az_lp - hold_.az_mean) > hold_.departure_rad) {
+        // The compass turns slower than the gyro tests see (or the field moves): no more holds
+        // until a motion the rest detector sees; tau_mag tracks the field meanwhile.
+        end_hold();
+        hold_.vetoed = true;
+        departed = true;  // a field turning away at rest is suspect: this sample is not used
+      } else {
+        held = true;
+      }
+    }
     T k = k_mag_;
     if (settings_.mag_disturbance_rejection) {
       if (state_.mag_disturbed) {
@@ -389,11 +491,28 @@ class Ahrs final : public Estimator<T> {
         if (state_.mag_reject_time_s < T(0)) state_.mag_reject_time_s = T(0);
       }
     }
+    if (state_.rest_hold || departed) {
+      k = T(0);  // held and the field unusable: nothing moves the heading
+    }
     // Fast initial convergence: gain at least 1/N for the N-th sample while N < tau/dt.
     if (k_mag_init_ != T(0)) {
       if (k < k_mag_init_) k = k_mag_init_;
       k_mag_init_ = k_mag_init_ / (k_mag_init_ + T(1));
       if (k_mag_init_ * T(settings_.tau_mag_s) < dt) k_mag_init_ = T(0);
+    }
+    if (held) {
+      // Held: the estimate at the hold's start (variance p0) and the field's average (variance
+      // floor^2 + noise^2 / n: its systematic part does not average out) combined by their
+      // variances. A heading left uncertain by the motion goes to the field at once; a good one
+      // is kept, and no longer drifts with the gyro.
+      const T d = math::wrap_pi(hold_.az_ref + hold_.az_mean - hold_.prior);
+      // The field's systematic error counts against a heading carried through a motion; one
+      // never moved (switched on and left still) comes from this very field and shares it.
+      const T var_field = (hold_.moved ? hold_.floor2 : T(0)) + hold_.noise2 / hold_.mag_n;
+      const T w = hold_.p0 / (hold_.p0 + var_field);
+      state_.heading_offset_rad = math::wrap_pi(hold_.prior + w * d);
+      heading_var_rad2_ = (T(1) - w) * hold_.p0;
+      return;
     }
     state_.heading_offset_rad = math::wrap_pi(state_.heading_offset_rad + k * dis);
     if (k > T(0)) {
@@ -471,9 +590,20 @@ class Ahrs final : public Estimator<T> {
   T bias_v_{}, bias_motion_w_{}, bias_vertical_w_{}, bias_rest_w_{};
   T k_mag_{}, k_mag_ref_{};
   T sin_anomaly_heading_{};
-  T acc_dt_s_{T(0.01)}, mag_dt_s_{T(0.01)};
+  T acc_dt_s_{}, mag_dt_s_{};  // set by reset()
   Vec3<T> rest_gyro_lp_value_{};
   T rest_time_s_{};
+  // Rest hold, in one trivially copyable block (the device constructs and copies the estimator:
+  // one memset and one memcpy instead of a store per member).
+  struct HoldState {
+    Vec3<T> rot;                 // rotation seen beyond the rest mean while held (rad)
+    T mag_n, mag_n_max;          // field samples in the average, its longest window
+    T az_ref, az_mean, az_lp, k_az_lp;  // field azimuth: first, average and recent (rad), recent's gain
+    T rate_rad_s, departure_rad, motion_rad2, bias_converged_rad_s;  // thresholds
+    T prior, p0, floor2, noise2;  // heading at the hold's start, its variance; the field's (rad^2)
+    bool vetoed;                  // the field departed: no hold until the next motion
+    bool moved;                   // a motion was seen since reset()
+  } hold_{};
   T mag_candidate_norm_{}, mag_candidate_dip_{}, mag_candidate_time_s_{}, mag_undisturbed_time_s_{};
   T k_mag_init_{};
   T heading_var_rad2_{};  // variance of the random heading error
