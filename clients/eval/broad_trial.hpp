@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/ahrs/ahrs_settings.hpp"
 #include "core/estimator.hpp"
 
 namespace compass::eval {
@@ -28,6 +29,14 @@ struct BroadTrial {
 // Loads FILE.csv or FILE.csv.gz (zlib reads both). On failure returns false and sets `error`.
 bool load_broad_trial(const std::string& path, BroadTrial& trial, std::string& error);
 std::string trial_name_from_path(const std::string& path);
+
+// The ahrs settings for BROAD's sensor: its gyroscope readings lag the optical truth by about 5 ms
+// (read from the recordings' gyro-vs-optics lag); the estimator's default is the project's IMU.
+inline core::ahrs::AhrsSettings broad_ahrs_settings() {
+  core::ahrs::AhrsSettings s;
+  s.gyro_latency_s = 0.005f;
+  return s;
+}
 
 // Errors of one estimate against the truth, rad (the BROAD metric, q_err = q_est ⊗ q_gt⁻¹).
 struct AttitudeError {

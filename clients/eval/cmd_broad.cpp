@@ -20,11 +20,11 @@ namespace {
 TrialScore score_with(std::string_view estimator, const BroadTrial& trial) {
   using namespace compass::core;
   if (estimator == "host") {
-    ahrs::Ahrs<double> e;
+    ahrs::Ahrs<double> e(broad_ahrs_settings());
     return run_trial(e, trial);
   }
   if (estimator == "device") {
-    ahrs::Ahrs<float> e;
+    ahrs::Ahrs<float> e(broad_ahrs_settings());
     return run_trial(e, trial);
   }
   thesis::ThesisSettings<double> settings;

@@ -29,8 +29,8 @@ const BroadTrial& trial() {
 
 TEST(BroadTrial, AhrsDoubleAndFloat) {
   ASSERT_FALSE(trial().samples.empty());
-  ahrs::Ahrs<double> d;
-  ahrs::Ahrs<float> f;
+  ahrs::Ahrs<double> d(broad_ahrs_settings());
+  ahrs::Ahrs<float> f(broad_ahrs_settings());
   const TrialScore sd = run_trial(d, trial());
   const TrialScore sf = run_trial(f, trial());
   EXPECT_GT(sd.samples, 10000u);
@@ -48,7 +48,7 @@ TEST(BroadTrial, SlowerMagnetometerAndLowerRate) {
   BroadTrial slow;
   slow.name = trial().name;
   for (std::size_t i = 0; i < trial().samples.size(); i += 2) slow.samples.push_back(trial().samples[i]);
-  ahrs::Ahrs<double> e;
+  ahrs::Ahrs<double> e(broad_ahrs_settings());
   e.reset();
   ScoreAccumulator acc;
   for (std::size_t i = 0; i < slow.samples.size(); ++i) {
@@ -70,7 +70,7 @@ TEST(BroadTrial, SlowerMagnetometerAndLowerRate) {
 }
 
 TEST(BroadTrial, ThesisBaselinesAreWorseButSane) {
-  ahrs::Ahrs<double> a;
+  ahrs::Ahrs<double> a(broad_ahrs_settings());
   thesis::ThesisSettings<double> st;
   st.mode = thesis::ThesisMode::kStatic;
   thesis::ThesisEstimator<double> stat(st);

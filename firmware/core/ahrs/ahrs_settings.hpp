@@ -9,8 +9,10 @@ namespace compass::core::ahrs {
 struct AhrsSettings {
   // Group delay of the gyroscope's reading (s): how long ago the motion it reports happened.
   // The output attitude is extrapolated over it with the current rate (internal state is not
-  // changed). 0 = off.
-  float gyro_latency_s = 0.005f;
+  // changed). 0 = off. The default is the project's compass at its default configuration: the
+  // QMI8658C's gyro low-pass in mode 11 at 224.2 Hz delays by 0.76 samples (drivers/qmi8658c.hpp,
+  // whose configuration the device uses instead). BROAD's recordings lag by 5 ms (cmd_broad.cpp).
+  float gyro_latency_s = 0.0034f;
   // Inclination correction: accelerometer low-passed in the gyro-integrated frame.
   float tau_acc_s = 3.0f;               // time constant of the inclination correction
   float acc_rejection_m_s2 = 2.0f;      // skip the correction while | |acc_lp| - g | exceeds this

@@ -140,6 +140,7 @@ void Device::configure_streams() {
 void Device::select_estimator() {
   ahrs::AhrsSettings s{};
   s.gyro_range_deg_s = drivers::qmi8658c::gyro_full_scale_dps(params_.imu.gyro_range_code) * 0.98f;
+  s.gyro_latency_s = drivers::qmi8658c::gyro_delay_s(params_.imu.ctrl5_lpf, params_.imu.odr_code);
   ahrs_ = ahrs::Ahrs<float>(s);
   thesis_.reset();
   last_output_ = EstimatorOutput<float>{};

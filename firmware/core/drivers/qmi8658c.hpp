@@ -46,6 +46,17 @@ constexpr float gyro_counts_per_dps(std::uint8_t code) { return 2048.f / static_
 constexpr float acc_full_scale_g(std::uint8_t code) { return static_cast<float>(2u << (code & 3u)); }
 constexpr float gyro_full_scale_dps(std::uint8_t code) { return static_cast<float>(16u << (code & 7u)); }
 inline constexpr float kTempCountsPerC = 256.f;
+// Low-frequency group delay of the gyroscope low-pass (CTRL5 gLPF_EN, gLPF_MODE), in samples: the
+// filter taken as first order at its bandwidth (2.66/3.63/5.39/13.37 % of ODR, SENSORS.md §2.4),
+// y += a (x - y) with a = 1 - exp(-2 pi f), delays by (1 - a) / a = 1 / (exp(2 pi f) - 1) samples.
+constexpr float gyro_lpf_delay_samples(std::uint8_t ctrl5) {
+  constexpr float kDelay[4] = {5.4972f, 3.9034f, 2.4810f, 0.75958f};
+  return (ctrl5 & 0x10u) != 0 ? kDelay[(ctrl5 >> 5) & 3u] : 0.f;
+}
+// The same in seconds at an ODR code; what the estimator's output is extrapolated over.
+constexpr float gyro_delay_s(std::uint8_t ctrl5, std::uint8_t odr_code) {
+  return odr_hz(odr_code) > 0.f ? gyro_lpf_delay_samples(ctrl5) / odr_hz(odr_code) : 0.f;
+}
 }  // namespace qmi8658c
 
 struct ImuSample {
