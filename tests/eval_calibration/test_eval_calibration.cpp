@@ -14,36 +14,10 @@
 #include <string>
 #include <vector>
 
-namespace {
+#include "../common/eval_run.hpp"
 
-struct EvalRun {
-  int status{-1};
-  std::vector<nlohmann::json> lines;
-};
-
-EvalRun run(const std::string& args) {
-  EvalRun r;
-  const std::string cmd = std::string(COMPASS_BIN_DIR) + "/compass-eval " + args;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::string line;
-  std::array<char, 4096> buf{};
-  std::string all;
-  while (fgets(buf.data(), int(buf.size()), p)) all += buf.data();
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  std::size_t pos = 0;
-  while (pos < all.size()) {
-    const std::size_t nl = all.find('\n', pos);
-    const std::string l = all.substr(pos, nl == std::string::npos ? std::string::npos : nl - pos);
-    if (!l.empty()) r.lines.push_back(nlohmann::json::parse(l));
-    if (nl == std::string::npos) break;
-    pos = nl + 1;
-  }
-  return r;
-}
-
-}  // namespace
+using eval_common::EvalRun;
+using eval_common::run;
 
 TEST(EvalCalibration, Table51RowsAndSummary) {
   const EvalRun r = run("calibration --seed 1 --json");

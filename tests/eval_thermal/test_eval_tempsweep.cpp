@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "eval_run.hpp"
+#include "../common/eval_run.hpp"
 
 namespace {
 
@@ -20,7 +20,7 @@ struct Sweep {
 
 Sweep tempsweep(const std::string& extra) {
   Sweep s;
-  const eval_thermal::EvalRun r = eval_thermal::run("turntable --profile tempsweep --json " + extra);
+  const eval_common::EvalRun r = eval_common::run("turntable --profile tempsweep --json " + extra);
   s.status = r.status;
   for (const auto& j : r.axes)
     if (j.contains("temperature_c"))

@@ -5,14 +5,14 @@
 #include <cmath>
 #include <string>
 
-#include "eval_run.hpp"
+#include "../common/eval_run.hpp"
 
 namespace {
 
 constexpr double kMg = 9.80665e-3;
 constexpr double kDps = 3.14159265358979323846 / 180.0;
-using eval_thermal::EvalRun;
-using eval_thermal::run;
+using eval_common::EvalRun;
+using eval_common::run;
 
 }  // namespace
 

@@ -1,4 +1,5 @@
-// Runs compass-eval and splits its JSON lines (rests, per-axis rows, the summary), for the tests.
+// Runs compass-eval and splits its JSON lines (rests, per-axis rows, the summary), for the tests
+// of tests/eval_*.
 #pragma once
 
 #include <sys/wait.h>
@@ -9,10 +10,11 @@
 #include <string>
 #include <vector>
 
-namespace eval_thermal {
+namespace eval_common {
 
 struct EvalRun {
   int status{-1};
+  std::vector<nlohmann::json> lines;        // every line, in order
   std::vector<nlohmann::json> rests, axes;  // axes: every row that is neither a rest nor the summary
   nlohmann::json summary;
 };
@@ -33,6 +35,7 @@ inline EvalRun run(const std::string& args) {
     const std::string l = all.substr(pos, nl == std::string::npos ? std::string::npos : nl - pos);
     if (!l.empty()) {
       const auto j = nlohmann::json::parse(l);
+      r.lines.push_back(j);
       if (j.contains("summary")) r.summary = j;
       else if (j.contains("rest")) r.rests.push_back(j);
       else r.axes.push_back(j);
@@ -43,4 +46,4 @@ inline EvalRun run(const std::string& args) {
   return r;
 }
 
-}  // namespace eval_thermal
+}  // namespace eval_common
