@@ -55,10 +55,11 @@ class Subscriber {
       if (s.info.valid_data) {
         status[s.data.device_id] = s.data;
         states[s.data.device_id].push_back(s.data.link_state);
-        gone.erase(s.data.device_id);
-      } else if (s.info.instance_state != DDS_IST_ALIVE) {
-        gone.insert(s.data.device_id);
       }
+      // A sample still unread when its writer unregisters carries the new instance state itself:
+      // the reader (keep-last 1) then makes no separate invalid sample for the unregistration.
+      if (s.info.instance_state == DDS_IST_ALIVE) gone.erase(s.data.device_id);
+      else gone.insert(s.data.device_id);
     }
     for (auto& s : info_.take()) {
       if (s.info.valid_data) info[s.data.device_id] = s.data;
