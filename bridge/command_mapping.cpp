@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "bridge/calibration_fields.hpp"
+
 namespace compass::bridge {
 
 namespace {
@@ -88,26 +90,7 @@ std::optional<protocol::CalibrationModel> calibration_from_request(const compass
 
 void set_calibration_request(const protocol::CalibrationModel& m, compass_msg_CommandRequest& r) {
   r.kind = compass_msg_SET_CALIBRATION;
-  r.calibration_id = m.calibration_id;
-  for (int i = 0; i < 3; ++i) {
-    r.hard_iron_ut[i] = m.hard_iron_ut[i];
-    r.gyro_bias_rad_s[i] = m.gyro_bias_rad_s[i];
-    r.accel_bias_m_s2[i] = m.acc_bias_m_s2[i];
-    r.accel_scale[i] = m.acc_scale[i];
-  }
-  for (int i = 0; i < 9; ++i) {
-    r.soft_iron[i] = m.soft_iron[i];
-    r.accel_misalignment[i] = m.acc_misalignment[i];
-    r.gyro_matrix[i] = m.gyro_matrix[i];
-  }
-  for (int i = 0; i < 3; ++i) {
-    r.accel_bias_tempco_m_s2_per_c[i] = m.acc_bias_tempco_m_s2_per_c[i];
-    r.gyro_bias_tempco_rad_s_per_c[i] = m.gyro_bias_tempco_rad_s_per_c[i];
-  }
-  r.reference_temperature_c = m.reference_temperature_c;
-  for (int i = 0; i < 4; ++i) r.mag_to_imu_wxyz[i] = m.mag_to_imu_wxyz[i];
-  r.fit_residual_ut = m.fit_residual_ut;
-  r.coverage = m.coverage;
+  copy_calibration_model(m, r);
 }
 
 bool only_protocol10_terms(const protocol::CalibrationModel& m) {

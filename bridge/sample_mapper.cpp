@@ -7,6 +7,8 @@
 #include <cstring>
 #include <limits>
 
+#include "bridge/calibration_fields.hpp"
+
 namespace compass::bridge {
 
 // The IDL's low flag bits are the estimator's own (the same estimator runs on both sides).
@@ -377,28 +379,9 @@ compass_msg_DeviceInfo SampleMapper::map_info(const protocol::DeviceInfo& d) con
 
 compass_msg_Calibration SampleMapper::map_calibration(const protocol::CalibrationModel& c) const {
   compass_msg_Calibration s{};
-  s.calibration_id = c.calibration_id;
+  copy_calibration_model(c, s);
   s.state = status_ ? calibration_state(status_->status.calibration_state)
                     : (c.calibration_id == 0 ? compass_msg_NONE : compass_msg_LOADED);
-  for (int i = 0; i < 3; ++i) {
-    s.hard_iron_ut[i] = c.hard_iron_ut[i];
-    s.gyro_bias_rad_s[i] = c.gyro_bias_rad_s[i];
-    s.accel_bias_m_s2[i] = c.acc_bias_m_s2[i];
-    s.accel_scale[i] = c.acc_scale[i];
-  }
-  for (int i = 0; i < 9; ++i) {
-    s.soft_iron[i] = c.soft_iron[i];
-    s.accel_misalignment[i] = c.acc_misalignment[i];
-    s.gyro_matrix[i] = c.gyro_matrix[i];
-  }
-  for (int i = 0; i < 3; ++i) {
-    s.accel_bias_tempco_m_s2_per_c[i] = c.acc_bias_tempco_m_s2_per_c[i];
-    s.gyro_bias_tempco_rad_s_per_c[i] = c.gyro_bias_tempco_rad_s_per_c[i];
-  }
-  s.reference_temperature_c = c.reference_temperature_c;
-  for (int i = 0; i < 4; ++i) s.mag_to_imu_wxyz[i] = c.mag_to_imu_wxyz[i];
-  s.fit_residual_ut = c.fit_residual_ut;
-  s.coverage = c.coverage;
   return s;
 }
 
