@@ -10,6 +10,7 @@
 #include "core/device/flash_ab_storage.hpp"
 #include "core/device/params.hpp"
 #include "core/device/sim_flash.hpp"
+#include "../protocol/sample_messages.hpp"
 
 using namespace compass::core::device;
 
@@ -77,21 +78,11 @@ TEST(Params, RejectsWrongLayoutSizeAndOutOfRangeFields) {
 
 namespace {
 // Every protocol 1.1 calibration field off its default, within the validation limits.
+// The protocol tests' 1.1 calibration (non-trivial misalignment, gyro matrix, tempcos), stored.
 Params params_with_full_model() {
   Params p = sample_params(5);
-  auto& c = p.calibration;
-  const float ma[9] = {1.01f, -0.002f, 0.003f, 0.0015f, 0.995f, -0.004f, -0.0009f, 0.0027f, 1.002f};
-  const float mg[9] = {1.003f, 0.0012f, -0.0025f, -0.0018f, 0.9987f, 0.0033f, 0.0021f, -0.0014f, 1.0009f};
-  for (int i = 0; i < 9; ++i) {
-    c.acc_misalignment[i] = ma[i];
-    c.gyro_matrix[i] = mg[i];
-  }
-  const float at[3] = {0.0012f, -0.0008f, 0.0021f}, gt[3] = {-1.5e-5f, 2.5e-5f, 4e-6f};
-  for (int i = 0; i < 3; ++i) {
-    c.acc_bias_tempco_m_s2_per_c[i] = at[i];
-    c.gyro_bias_tempco_rad_s_per_c[i] = gt[i];
-  }
-  c.reference_temperature_c = 31.25f;
+  p.calibration = compass::protocol::testing::sample_calibration(false);
+  p.calibration.reference_temperature_c = 31.25f;
   return p;
 }
 }  // namespace
