@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "child_process.hpp"
+#include "test_env.hpp"
 #include "subscriber.hpp"
 
 using namespace compass::test;
@@ -20,9 +21,6 @@ using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
 namespace {
-const std::string kBin = COMPASS_BIN_DIR;
-const std::string kLoopback = "file://" COMPASS_SOURCE_DIR "/deploy/cyclonedds/loopback.xml";
-
 double cpu_seconds(pid_t pid) {
   std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
   std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -46,8 +44,7 @@ double percentile(std::vector<double> v, double p) {
 void BM_EndToEnd(benchmark::State& state) {
   const int devices = static_cast<int>(state.range(0));
   setenv("CYCLONEDDS_URI", kLoopback.c_str(), 1);
-  const std::string dir = (fs::temp_directory_path() / ("compassd-bench-" + std::to_string(getpid()))).string();
-  fs::create_directories(dir);
+  const std::string dir = scratch_dir("compassd-bench");
   for (auto _ : state) {
     const std::string host = "bench" + std::to_string(getpid());
     ChildProcess daemon({kBin + "/compassd", "--simulate", std::to_string(devices), "--hostname", host, "--log-level", "warn"},

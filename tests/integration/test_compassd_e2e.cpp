@@ -14,6 +14,7 @@
 
 #include "../service/notify_socket.hpp"
 #include "child_process.hpp"
+#include "test_env.hpp"
 #include "subscriber.hpp"
 
 using namespace compass::test;
@@ -21,18 +22,6 @@ using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
 namespace {
-const std::string kBin = COMPASS_BIN_DIR;
-const std::string kLoopback = "file://" COMPASS_SOURCE_DIR "/deploy/cyclonedds/loopback.xml";
-
-bool wait_until(const std::function<bool()>& pred, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (!pred()) {
-    if (std::chrono::steady_clock::now() > end) return false;
-    std::this_thread::sleep_for(10ms);
-  }
-  return true;
-}
-
 struct TruthRow {
   double acc_counts[3];
   double heading_deg;
@@ -78,12 +67,10 @@ class CompassdE2E : public ::testing::Test {
  protected:
   void SetUp() override {
     setenv("CYCLONEDDS_URI", kLoopback.c_str(), 1);
-    dir = (fs::temp_directory_path() / ("compassd-e2e-" + std::to_string(getpid()))).string();
+    dir = scratch_dir("compassd-e2e");
     // Other work trees on this machine may run the same tests on the same loopback domain at the
     // same time: device ids carry this process's pid so the runs never see each other's devices.
     host = "e2e" + std::to_string(getpid());
-    fs::remove_all(dir);
-    fs::create_directories(dir);
   }
   void TearDown() override { fs::remove_all(dir); }
   std::string dir;

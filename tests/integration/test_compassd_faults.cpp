@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "child_process.hpp"
+#include "test_env.hpp"
 #include "subscriber.hpp"
 
 using namespace compass::test;
@@ -17,18 +18,6 @@ using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
 namespace {
-const std::string kBin = COMPASS_BIN_DIR;
-const std::string kLoopback = "file://" COMPASS_SOURCE_DIR "/deploy/cyclonedds/loopback.xml";
-
-bool wait_until(const std::function<bool()>& pred, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (!pred()) {
-    if (std::chrono::steady_clock::now() > end) return false;
-    std::this_thread::sleep_for(10ms);
-  }
-  return true;
-}
-
 // device → t_dev_us → accelerometer counts, and the boot number is ignored: each boot restarts
 // device time, so rows are kept per (device, boot-ordinal) by watching t_dev_us go backwards.
 using Counts = std::array<long, 6>;
@@ -62,9 +51,7 @@ std::map<std::string, std::vector<std::map<std::uint64_t, Counts>>> read_truth(c
 
 TEST(CompassdFaults, CountersRiseNoDamagedSampleAndStreamingAfterEveryReplug) {
   setenv("CYCLONEDDS_URI", kLoopback.c_str(), 1);
-  const std::string dir = (fs::temp_directory_path() / ("compassd-faults-" + std::to_string(getpid()))).string();
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const std::string dir = scratch_dir("compassd-faults");
   // Device ids carry the pid: other work trees may run this test on the same loopback domain.
   const std::string host = "flt" + std::to_string(getpid());
   ChildProcess daemon({kBin + "/compassd", "--simulate", "2", "--hostname", host, "--sim-arg=--seed", "--sim-arg=11",

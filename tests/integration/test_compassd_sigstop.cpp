@@ -8,6 +8,7 @@
 #include <functional>
 
 #include "child_process.hpp"
+#include "test_env.hpp"
 #include "subscriber.hpp"
 
 using namespace compass::test;
@@ -15,9 +16,6 @@ using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
 namespace {
-const std::string kBin = COMPASS_BIN_DIR;
-const std::string kLoopback = "file://" COMPASS_SOURCE_DIR "/deploy/cyclonedds/loopback.xml";
-
 struct Window {
   std::vector<double> latency_ms;  // subscriber receive time − sample_time
   std::size_t samples = 0, gaps = 0;
@@ -60,9 +58,7 @@ std::map<std::string, Window> collect(Subscriber& sub, const std::vector<std::st
 
 TEST(CompassdSigstop, StoppedSubscriberChangesNothingForOthers) {
   setenv("CYCLONEDDS_URI", kLoopback.c_str(), 1);
-  const std::string dir = (fs::temp_directory_path() / ("compassd-sigstop-" + std::to_string(getpid()))).string();
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const std::string dir = scratch_dir("compassd-sigstop");
   // Device ids carry the pid: other work trees may run this test on the same loopback domain.
   const std::string host = "stp" + std::to_string(getpid());
   ChildProcess daemon({kBin + "/compassd", "--simulate", "2", "--hostname", host, "--sim-arg=--seed", "--sim-arg=5"},

@@ -16,24 +16,14 @@
 #include <sstream>
 
 #include "child_process.hpp"
+#include "test_env.hpp"
 
 using namespace compass::test;
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
 namespace {
-const std::string kBin = COMPASS_BIN_DIR;
 const std::string kData = COMPASS_SOURCE_DIR "/tests/integration/data/";
-const std::string kLoopback = "file://" COMPASS_SOURCE_DIR "/deploy/cyclonedds/loopback.xml";
-
-bool wait_until(const std::function<bool()>& pred, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (!pred()) {
-    if (std::chrono::steady_clock::now() > end) return false;
-    std::this_thread::sleep_for(10ms);
-  }
-  return true;
-}
 
 void round_floats(nlohmann::json& j) {
   if (j.is_number_float()) {
@@ -74,9 +64,7 @@ std::vector<std::string> normalise(const std::string& text, std::size_t* host_at
 }  // namespace
 
 TEST(ReplayGolden, CaptureThroughTheDaemonGivesTheGoldenEcho) {
-  const std::string dir = (fs::temp_directory_path() / ("compassd-replay-" + std::to_string(getpid()))).string();
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const std::string dir = scratch_dir("compassd-replay");
   const std::string config = dir + "/compassd.toml";
   // The device id carries the pid (other work trees may run this test on the same loopback
   // domain); the golden file says golden/sim0.
