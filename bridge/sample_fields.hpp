@@ -147,14 +147,9 @@ void for_each_field(const compass_msg_DeviceStatus& s, V&& v) {
   v("calibration_state", s.calibration_state);
 }
 
-template <class V>
-void for_each_field(const compass_msg_Calibration& s, V&& v) {
-  v("device_id", s.device_id);
-  v("device_time_us", s.device_time_us);
-  v("host_receive_time_ns", s.host_receive_time_ns);
-  v("sample_time_ns", s.sample_time_ns);
-  v("calibration_id", s.calibration_id);
-  v("state", s.state);
+// The calibration model's members, which Calibration and CommandRequest both carry in this order.
+template <class S, class V>
+void calibration_model_fields(const S& s, V& v) {
   v("hard_iron_ut", s.hard_iron_ut);
   v("soft_iron", s.soft_iron);
   v("mag_to_imu_wxyz", s.mag_to_imu_wxyz);
@@ -168,6 +163,17 @@ void for_each_field(const compass_msg_Calibration& s, V&& v) {
   v("accel_bias_tempco_m_s2_per_c", s.accel_bias_tempco_m_s2_per_c);
   v("gyro_bias_tempco_rad_s_per_c", s.gyro_bias_tempco_rad_s_per_c);
   v("reference_temperature_c", s.reference_temperature_c);
+}
+
+template <class V>
+void for_each_field(const compass_msg_Calibration& s, V&& v) {
+  v("device_id", s.device_id);
+  v("device_time_us", s.device_time_us);
+  v("host_receive_time_ns", s.host_receive_time_ns);
+  v("sample_time_ns", s.sample_time_ns);
+  v("calibration_id", s.calibration_id);
+  v("state", s.state);
+  calibration_model_fields(s, v);
 }
 
 template <class V>
@@ -185,19 +191,7 @@ void for_each_field(const compass_msg_CommandRequest& s, V&& v) {
   v("calibration_kind", s.calibration_kind);
   v("calibration_duration_s", s.calibration_duration_s);
   v("calibration_id", s.calibration_id);
-  v("hard_iron_ut", s.hard_iron_ut);
-  v("soft_iron", s.soft_iron);
-  v("mag_to_imu_wxyz", s.mag_to_imu_wxyz);
-  v("gyro_bias_rad_s", s.gyro_bias_rad_s);
-  v("accel_bias_m_s2", s.accel_bias_m_s2);
-  v("accel_scale", s.accel_scale);
-  v("fit_residual_ut", s.fit_residual_ut);
-  v("coverage", s.coverage);
-  v("accel_misalignment", s.accel_misalignment);
-  v("gyro_matrix", s.gyro_matrix);
-  v("accel_bias_tempco_m_s2_per_c", s.accel_bias_tempco_m_s2_per_c);
-  v("gyro_bias_tempco_rad_s_per_c", s.gyro_bias_tempco_rad_s_per_c);
-  v("reference_temperature_c", s.reference_temperature_c);
+  calibration_model_fields(s, v);
 }
 
 template <class V>
