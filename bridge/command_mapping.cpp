@@ -3,10 +3,13 @@
 #include <cmath>
 
 #include "bridge/calibration_fields.hpp"
+#include "protocol/calibration_limits.hpp"
 
 namespace compass::bridge {
 
 namespace {
+
+namespace lim = protocol::calibration_limits;
 
 template <size_t N>
 bool all_finite(const double (&v)[N]) {
@@ -53,16 +56,17 @@ std::optional<protocol::CalibrationModel> calibration_from_request(const compass
       !all_finite(r.gyro_bias_tempco_rad_s_per_c) || !std::isfinite(r.reference_temperature_c))
     return fail("calibration model has a non-finite value");
   const bool acc_m_unset = all_zero(r.accel_misalignment), gyro_m_unset = all_zero(r.gyro_matrix);
-  if (!acc_m_unset && !near_identity(r.accel_misalignment, 0.1))
+  if (!acc_m_unset && !near_identity(r.accel_misalignment, lim::kAccMisalignmentMax))
     return fail("accel_misalignment beyond 0.1 of identity");
-  if (!gyro_m_unset && !near_identity(r.gyro_matrix, 0.2)) return fail("gyro_matrix beyond 0.2 of identity");
+  if (!gyro_m_unset && !near_identity(r.gyro_matrix, lim::kGyroMatrixMax)) return fail("gyro_matrix beyond 0.2 of identity");
   for (double k : r.accel_bias_tempco_m_s2_per_c)
-    if (std::fabs(k) > 0.05) return fail("accel_bias_tempco beyond 0.05 m/s^2/C");
+    if (std::fabs(k) > lim::kAccBiasTempcoMax) return fail("accel_bias_tempco beyond 0.05 m/s^2/C");
   for (double k : r.gyro_bias_tempco_rad_s_per_c)
-    if (std::fabs(k) > 0.01) return fail("gyro_bias_tempco beyond 0.01 rad/s/C");
+    if (std::fabs(k) > lim::kGyroBiasTempcoMax) return fail("gyro_bias_tempco beyond 0.01 rad/s/C");
   const bool tempco_unset = all_zero(r.accel_bias_tempco_m_s2_per_c) && all_zero(r.gyro_bias_tempco_rad_s_per_c);
   const bool reference_unset = tempco_unset && r.reference_temperature_c == 0.0;
-  if (!reference_unset && !(r.reference_temperature_c >= -60.0 && r.reference_temperature_c <= 125.0))
+  if (!reference_unset && !(r.reference_temperature_c >= lim::kReferenceTemperatureMin &&
+                           r.reference_temperature_c <= lim::kReferenceTemperatureMax))
     return fail("reference_temperature_c outside -60..125");
   protocol::CalibrationModel m;
   m.calibration_id = r.calibration_id;

@@ -5,7 +5,11 @@
 #include <cmath>
 #include <sstream>
 
+#include "protocol/calibration_limits.hpp"
+
 namespace compass::fusion {
+
+namespace lim = protocol::calibration_limits;
 
 Vec3d apply_mag(const CalibrationModel& c, const Vec3d& m) {
   Vec3d d{m[0] - c.mag_hard_iron_ut[0], m[1] - c.mag_hard_iron_ut[1], m[2] - c.mag_hard_iron_ut[2]};
@@ -90,29 +94,27 @@ std::vector<std::string> sanity_problems(const CalibrationModel& c) {
     why.emplace_back("non-finite value in the calibration");
     return why;
   }
-  // Near identity: a few percent of scale and a few degrees of axis error are real boards; more is a
-  // failed fit or a mirrored axis.
   auto near_identity = [](const Mat3d& m, double tolerance) {
     for (int r = 0; r < 3; ++r)
       for (int k = 0; k < 3; ++k)
         if (std::abs(m[r][k] - (r == k ? 1.0 : 0.0)) > tolerance) return false;
     return true;
   };
-  if (!near_identity(c.acc_misalignment, 0.1)) why.emplace_back("accelerometer misalignment matrix beyond 0.1 of identity");
-  if (!near_identity(c.gyro_matrix, 0.2)) why.emplace_back("gyroscope scale/misalignment matrix beyond 0.2 of identity");
+  if (!near_identity(c.acc_misalignment, lim::kAccMisalignmentMax)) why.emplace_back("accelerometer misalignment matrix beyond 0.1 of identity");
+  if (!near_identity(c.gyro_matrix, lim::kGyroMatrixMax)) why.emplace_back("gyroscope scale/misalignment matrix beyond 0.2 of identity");
   for (double k : c.acc_bias_tempco_m_s2_per_c) {
-    if (std::abs(k) > 0.05) {  // 5 mg/°C: ten times any MEMS accelerometer's zero-g drift
+    if (std::abs(k) > lim::kAccBiasTempcoMax) {
       why.emplace_back("accelerometer bias tempco beyond 0.05 m/s^2/C");
       break;
     }
   }
   for (double k : c.gyro_bias_tempco_rad_s_per_c) {
-    if (std::abs(k) > 0.01) {  // 0.57 °/s/°C: ten times the QMI8658C's ±0.05 dps/°C
+    if (std::abs(k) > lim::kGyroBiasTempcoMax) {
       why.emplace_back("gyroscope bias tempco beyond 0.01 rad/s/C");
       break;
     }
   }
-  if (c.reference_temperature_c < -60 || c.reference_temperature_c > 125)
+  if (c.reference_temperature_c < lim::kReferenceTemperatureMin || c.reference_temperature_c > lim::kReferenceTemperatureMax)
     why.emplace_back("reference temperature outside -60..125 C");
   for (double k : c.acc_scale) {
     if (k < 0.8 || k > 1.25) {

@@ -3,7 +3,11 @@
 #include <cmath>
 #include <cstring>
 
+#include "protocol/calibration_limits.hpp"
+
 namespace compass::core::device {
+
+namespace lim = protocol::calibration_limits;
 
 Params default_params(Preset preset) {
   Params p;
@@ -181,9 +185,12 @@ bool calibration_valid(const protocol::CalibrationModel& c) {
     }
     return true;
   };
-  if (!near_identity(c.acc_misalignment, 0.1f) || !near_identity(c.gyro_matrix, 0.2f)) return false;
-  if (!finite(c.acc_bias_tempco_m_s2_per_c, 3, 0.05f) || !finite(c.gyro_bias_tempco_rad_s_per_c, 3, 0.01f)) return false;
-  if (!(c.reference_temperature_c >= -60.f && c.reference_temperature_c <= 125.f)) return false;
+  if (!near_identity(c.acc_misalignment, lim::kAccMisalignmentMax) || !near_identity(c.gyro_matrix, lim::kGyroMatrixMax)) return false;
+  if (!finite(c.acc_bias_tempco_m_s2_per_c, 3, lim::kAccBiasTempcoMax) ||
+      !finite(c.gyro_bias_tempco_rad_s_per_c, 3, lim::kGyroBiasTempcoMax))
+    return false;
+  if (!(c.reference_temperature_c >= lim::kReferenceTemperatureMin && c.reference_temperature_c <= lim::kReferenceTemperatureMax))
+    return false;
   // fit_residual may be NaN ("not fitted"); coverage is a share.
   return !(c.coverage < 0.f || c.coverage > 1.f);
 }
