@@ -67,6 +67,17 @@ inline const char* enum_name(compass_msg_CommandResult v) {
   return "?";
 }
 
+// Without the IDL's IN_RUN_ prefix (which only keeps the enumerators apart in IDL's one scope).
+inline const char* enum_name(compass_msg_InRunCalibrationState v) {
+  switch (v) {
+    case compass_msg_IN_RUN_OFF: return "OFF";
+    case compass_msg_IN_RUN_CONVERGING: return "CONVERGING";
+    case compass_msg_IN_RUN_CONVERGED: return "CONVERGED";
+    case compass_msg_IN_RUN_REJECTED: return "REJECTED";
+  }
+  return "?";
+}
+
 // Parses an IDL name of E, e.g. command_kind_from_name("REBOOT").
 template <class E>
 std::optional<E> enum_from_name(std::string_view name, int count) {

@@ -145,6 +145,9 @@ void for_each_field(const compass_msg_DeviceStatus& s, V&& v) {
   v("device_tx_frames_dropped", s.device_tx_frames_dropped);
   v("device_rx_frames_rejected", s.device_rx_frames_rejected);
   v("calibration_state", s.calibration_state);
+  v("commands_accepted", s.commands_accepted);
+  v("foreign_writers", s.foreign_writers);
+  v("in_run_calibration", s.in_run_calibration);
 }
 
 // The calibration model's members, which Calibration and CommandRequest both carry in this order.

@@ -172,6 +172,7 @@ void Daemon::start_device(const DeviceConfig& config) {
   ps.cross_check = config_.cross_check;
   ps.hostname = options_.hostname;
   ps.publisher = publisher_id_;
+  ps.commands_accepted = config_.commands_enabled;
   Device dev;
   try {
     dev.pipeline = std::make_unique<DevicePipeline>(*domain_, ps);
@@ -211,7 +212,8 @@ void Daemon::apply(const Config& next) {
                               next.location.longitude_deg != config_.location.longitude_deg ||
                               next.location.declination_deg != config_.location.declination_deg ||
                               next.cross_check.threshold_deg != config_.cross_check.threshold_deg ||
-                              next.cross_check.hold_s != config_.cross_check.hold_s;
+                              next.cross_check.hold_s != config_.cross_check.hold_s ||
+                              next.commands_enabled != config_.commands_enabled;
   std::vector<std::string> to_stop;
   for (const auto& [name, dev] : devices_) {
     auto w = wanted.find(name);

@@ -25,6 +25,7 @@ struct PipelineSettings {
   CrossCheckConfig cross_check;
   std::string hostname;
   std::string publisher;  // "<hostname>:<pid>"
+  bool commands_accepted = false;  // the daemon executes DDS commands for this device
 };
 
 struct PipelineCounters {

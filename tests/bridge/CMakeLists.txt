@@ -28,3 +28,14 @@ if(COMPASS_BENCHMARKS)
   add_test(NAME bench_bridge COMMAND bench_bridge --benchmark_min_time=0.01 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(bench_bridge PROPERTIES LABELS bench)
 endif()
+
+# A peer built from the first appendable member list of device_status, never from compass.idl.
+idlc_generate(TARGET compass_idl_status_v1 FILES ${CMAKE_CURRENT_SOURCE_DIR}/compat/device_status_v1.idl
+  WARNINGS no-implicit-extensibility)
+add_executable(status_v1_peer compat/status_v1_peer.cpp)
+compass_warnings(status_v1_peer)
+target_link_libraries(status_v1_peer PRIVATE compass_idl_status_v1 CycloneDDS::ddsc)
+set_target_properties(status_v1_peer PROPERTIES LINKER_LANGUAGE CXX)
+compass_gtest(NAME test_bridge_types_compat SOURCES test_types_compat.cpp LIBS compass_bridge compass_bridge_test_support
+  LABELS integration)
+add_dependencies(test_bridge_types_compat status_v1_peer)

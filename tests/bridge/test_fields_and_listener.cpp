@@ -32,7 +32,7 @@ std::map<std::string, std::vector<std::string>> idl_members() {
   ss << in.rdbuf();
   const std::string text = std::regex_replace(ss.str(), std::regex("//[^\n]*"), "");
   std::map<std::string, std::vector<std::string>> out;
-  const std::regex st(R"(@final struct (\w+) \{([^}]*)\};)");
+  const std::regex st(R"(@appendable struct (\w+) \{([^}]*)\};)");
   const std::regex member(R"((\w+)\s*(\[\d+\])?\s*$)");
   for (std::sregex_iterator it(text.begin(), text.end(), st), end; it != end; ++it) {
     std::vector<std::string> names;
