@@ -96,10 +96,9 @@ dds_return_t DevicePublisher::publish(compass_msg_RawImu s) {
   wrote_[kImu] = true;
   const dds_return_t rc = write(raw_imu_, s);
   if (ros2_) {
-    const compass_msg_Attitude* att = nullptr;
-    if (settings_.ros2_prefer_host_attitude && last_host_attitude_) att = &*last_host_attitude_;
-    if (att == nullptr && last_device_attitude_) att = &*last_device_attitude_;
-    if (att == nullptr && last_host_attitude_) att = &*last_host_attitude_;
+    const auto& source = settings_.ros2_orientation_source == Ros2OrientationSource::kHost ? last_host_attitude_
+                                                                                             : last_device_attitude_;
+    const compass_msg_Attitude* att = source ? &*source : nullptr;
     sensor_msgs_msg_dds__Imu_ msg;
     ros2::fill_imu(s, att, settings_.ros2, frame_id_, msg);
     (void)ros2_->imu.write(msg, s.sample_time_ns > 0 ? s.sample_time_ns : realtime_now_ns());

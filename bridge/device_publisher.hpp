@@ -27,13 +27,17 @@ struct StreamRates {
   double environment_hz = 10.0;
 };
 
+// The estimate the ROS 2 Imu twin's orientation comes from: that one only, so rt/<ns>/imu/data
+// never switches between the device's and the host's with whichever arrived last.
+enum class Ros2OrientationSource : uint8_t { kHost, kDevice };
+
 struct DevicePublisherSettings {
   std::string device_id;            // unique on the LAN, "<hostname>/<name>" by default
   std::string ros2_namespace;       // empty: no ROS 2 twins
   StreamRates rates;
   ros2::Ros2Settings ros2;
-  // ROS 2 Imu orientation source: the host's estimate when there is one, else the device's.
-  bool ros2_prefer_host_attitude = true;
+  // Until that source has an estimate, the Imu's orientation is "not provided" (covariance[0] = -1).
+  Ros2OrientationSource ros2_orientation_source = Ros2OrientationSource::kHost;
 };
 
 struct PublisherCounters {

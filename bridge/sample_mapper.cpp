@@ -98,6 +98,18 @@ double barometric_altitude_m(double pressure_pa) {
   return 44330.77 * (1.0 - std::pow(pressure_pa / 101325.0, 0.190263));
 }
 
+void rotate_to_true_north(const double q[4], double declination_deg, double out[4]) {
+  // (cos(-D/2), 0, 0, sin(-D/2)) ⊗ q
+  const double half = -declination_deg / kRadToDeg / 2;
+  const double c = std::cos(half), s = std::sin(half);
+  const double w = c * q[0] - s * q[3], x = c * q[1] - s * q[2], y = c * q[2] + s * q[1], z = c * q[3] + s * q[0];
+  const double sign = w < 0 ? -1.0 : 1.0;  // the hemisphere map_attitude keeps
+  out[0] = sign * w;
+  out[1] = sign * x;
+  out[2] = sign * y;
+  out[3] = sign * z;
+}
+
 void apply_mag_calibration(const protocol::CalibrationModel& c, const double m[3], double out[3]) {
   double d[3], s[3];
   for (int i = 0; i < 3; ++i) d[i] = m[i] - c.hard_iron_ut[i];
@@ -194,6 +206,7 @@ MappedSample SampleMapper::map_stamped(const protocol::Message& m, const SampleS
   const int64_t sample_ns = stamps.sample_time_ns;
   const std::string& id = settings_.device_id;
   ++counters_.mapped;
+  if (m.header.flags & protocol::kHeaderFlagSeqRestart) boot_since_calibration_ = true;
   switch (type) {
     case MessageType::kRawImu: {
       auto s = map_imu(m.payload.raw_imu);
@@ -241,13 +254,19 @@ MappedSample SampleMapper::map_stamped(const protocol::Message& m, const SampleS
       have_calibration_ = true;
       auto s = map_calibration(calibration_);
       set_times(s, id, device_us, host_ns, sample_ns);
+      boot_since_calibration_ = set_calibration_acked_ = false;
+      calibration_sample_ = s;
+      calibration_update_ = false;
       return s;
     }
     case MessageType::kStatus: {
       status_ = DeviceStatusUpdate{m.payload.status, device_us};
+      note_status_calibration_state(m.payload.status.calibration_state, stamps);
       return *status_;
     }
     case MessageType::kAck:
+      if (m.payload.ack.command_type == MessageType::kSetCalibration && m.payload.ack.result == protocol::ResultCode::kOk)
+        set_calibration_acked_ = true;
       return CommandAnswer{true, m.payload.ack.command_seq, m.payload.ack.command_type, m.payload.ack.result};
     case MessageType::kNack:
       return CommandAnswer{false, m.payload.nack.command_seq, m.payload.nack.command_type, m.payload.nack.result};
@@ -279,19 +298,22 @@ compass_msg_Attitude SampleMapper::map_attitude(const protocol::Attitude& a) con
   }
   if (q[0] < 0)
     for (double& v : q) v = -v;  // one hemisphere, for readers comparing samples
-  std::copy(q, q + 4, s.q_body_to_enu);
   const EulerDeg e = euler_from_quaternion(q);
   s.roll_deg = e.roll_deg;
   s.pitch_deg = e.pitch_deg;
   s.heading_magnetic_deg = e.heading_deg;
   s.flags = a.flags;
+  // The device estimates against magnetic north; published, q_body_to_enu is in the frame the
+  // host's estimate is in: true north once the declination is known.
   if (settings_.declination_deg) {
     s.declination_deg = *settings_.declination_deg;
     s.heading_true_deg = wrap_360(e.heading_deg + *settings_.declination_deg);
     s.flags |= compass_msg_ATTITUDE_TRUE_HEADING;
+    rotate_to_true_north(q, *settings_.declination_deg, s.q_body_to_enu);
   } else {
     s.declination_deg = kNaN;
     s.heading_true_deg = kNaN;
+    std::copy(q, q + 4, s.q_body_to_enu);
   }
   if (a.heading_accuracy_counts == protocol::kHeadingAccuracyUnknown) {
     s.heading_accuracy_deg = kNaN;
@@ -380,9 +402,39 @@ compass_msg_DeviceInfo SampleMapper::map_info(const protocol::DeviceInfo& d) con
 compass_msg_Calibration SampleMapper::map_calibration(const protocol::CalibrationModel& c) const {
   compass_msg_Calibration s{};
   copy_calibration_model(c, s);
-  s.state = status_ ? calibration_state(status_->status.calibration_state)
-                    : (c.calibration_id == 0 ? compass_msg_NONE : compass_msg_LOADED);
+  s.state = model_state_after_calibration_frame(c);
   return s;
+}
+
+// The device sends CALIBRATION when it boots, after a SET_CALIBRATION (ACKed just before) and at
+// the end of a calibration run it fitted; its STATUS says the new state only up to a second later.
+compass_msg_CalibrationState SampleMapper::model_state_after_calibration_frame(const protocol::CalibrationModel& c) const {
+  if (c.calibration_id == 0) return compass_msg_NONE;
+  if (set_calibration_acked_) return compass_msg_RECEIVED;
+  if (boot_since_calibration_ || !status_) return compass_msg_LOADED;
+  return status_->status.calibration_state == protocol::CalibrationState::kCollecting ? compass_msg_FITTED
+                                                                                       : compass_msg_LOADED;
+}
+
+// A STATUS may change the state of the model in use (CALIBRATION_STORE makes it LOADED). A run
+// under way or a failed one leaves the model, and so its state, as it was.
+void SampleMapper::note_status_calibration_state(protocol::CalibrationState state, const SampleStamps& stamps) {
+  using protocol::CalibrationState;
+  if (!calibration_sample_ || state == CalibrationState::kCollecting || state == CalibrationState::kFailed) return;
+  const compass_msg_CalibrationState now = calibration_state(state);
+  if (now == compass_msg_FAILED || now == calibration_sample_->state) return;  // FAILED: an unknown value
+  if ((now == compass_msg_NONE) != (calibration_sample_->calibration_id == 0)) return;  // not about this model
+  calibration_sample_->state = now;
+  calibration_sample_->device_time_us = stamps.device_time_us;
+  calibration_sample_->host_receive_time_ns = stamps.host_receive_time_ns;
+  calibration_sample_->sample_time_ns = stamps.sample_time_ns;
+  calibration_update_ = true;
+}
+
+std::optional<compass_msg_Calibration> SampleMapper::take_calibration_update() {
+  if (!calibration_update_) return std::nullopt;
+  calibration_update_ = false;
+  return calibration_sample_;
 }
 
 void SampleMapper::fill_status(compass_msg_DeviceStatus& out) const {

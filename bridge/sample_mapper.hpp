@@ -29,7 +29,9 @@ struct SampleMapperSettings {
   std::string publisher;       // "<hostname>:<pid>" of this daemon
   std::string port;            // as configured
   std::string ros2_namespace;  // empty: none
-  std::optional<double> declination_deg;  // east positive; set: true heading is published
+  // East positive. Set: the device's attitude is turned into true-north ENU (q_body_to_enu and
+  // heading_true_deg, ATTITUDE_TRUE_HEADING), the frame the host's estimate is published in.
+  std::optional<double> declination_deg;
 };
 
 // The device's part of DeviceStatus, from its newest STATUS frame.
@@ -94,6 +96,11 @@ class SampleMapper {
   // Copies the device's newest STATUS and firmware version into a DeviceStatus.
   void fill_status(compass_msg_DeviceStatus& status) const;
 
+  // The compass/calibration sample again, once a STATUS has changed the state of the model in use
+  // (LOADED after CALIBRATION_STORE, say); empty when nothing changed since the last call.
+  std::optional<compass_msg_Calibration> take_calibration_update();
+
+  // The declination turned into the device's attitude (see map_attitude); unset: magnetic ENU.
   void set_declination_deg(std::optional<double> d) { settings_.declination_deg = d; }
   const SampleMapperSettings& settings() const { return settings_; }
   const std::optional<protocol::DeviceInfo>& device_info() const { return info_; }
@@ -109,6 +116,8 @@ class SampleMapper {
   compass_msg_Environment map_environment(const protocol::Environment& e) const;
   compass_msg_DeviceInfo map_info(const protocol::DeviceInfo& d) const;
   compass_msg_Calibration map_calibration(const protocol::CalibrationModel& c) const;
+  compass_msg_CalibrationState model_state_after_calibration_frame(const protocol::CalibrationModel& c) const;
+  void note_status_calibration_state(protocol::CalibrationState state, const SampleStamps& stamps);
 
   SampleMapperSettings settings_;
   DeviceTimeUnwrapper time_;
@@ -118,6 +127,12 @@ class SampleMapper {
   } scales_{};
   protocol::CalibrationModel calibration_{};
   bool have_calibration_ = false;
+  // What the device does before it sends CALIBRATION decides the model's state: a boot (LOADED),
+  // an acknowledged SET_CALIBRATION (RECEIVED) or the end of its own run (FITTED).
+  bool boot_since_calibration_ = false;
+  bool set_calibration_acked_ = false;
+  std::optional<compass_msg_Calibration> calibration_sample_;  // as last published
+  bool calibration_update_ = false;
   std::optional<DeviceStatusUpdate> status_;
   MapperCounters counters_;
 };
@@ -135,6 +150,9 @@ double wrap_360(double deg);
 double scale_from_f32(float f);
 // ISA barometric altitude (101325 Pa, 288.15 K at 0 m).
 double barometric_altitude_m(double pressure_pa);
+// q body -> ENU with y to magnetic north  ->  with y to true north (east-positive declination):
+// turned about up by -declination, since headings grow clockwise.
+void rotate_to_true_north(const double q_magnetic_wxyz[4], double declination_deg, double q_true_wxyz[4]);
 // calibrated = R(q_mag_to_imu) · S · (measured − hard_iron)
 void apply_mag_calibration(const protocol::CalibrationModel& c, const double measured_ut[3], double out_ut[3]);
 std::string firmware_version_string(const protocol::DeviceInfo& d);

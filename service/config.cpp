@@ -187,7 +187,8 @@ void parse_rates(Reader& r, const toml::table& t, const std::string& prefix, Str
 void parse_device(Reader& r, const toml::table& t, const std::string& prefix, const std::string& hostname,
                   DeviceConfig& dev) {
   r.check_keys(t, prefix,
-               {"name", "device_id", "port", "baud", "rates", "estimator", "mounting", "ros2_namespace", "capture"});
+               {"name", "device_id", "port", "baud", "rates", "estimator", "mounting", "ros2_namespace", "ros2_source",
+                "capture"});
   if (!r.get_string(t, prefix, "name", dev.name)) {
     if (t.get("name") == nullptr) r.error(&t, prefix + ".name", "missing (every device needs a name)");
   } else if (!valid_name(dev.name)) {
@@ -236,6 +237,16 @@ void parse_device(Reader& r, const toml::table& t, const std::string& prefix, co
     if (!ok) {
       r.error(t.get("ros2_namespace"), prefix + ".ros2_namespace",
               "\"" + dev.ros2_namespace + "\" is not a ROS 2 name (a letter, then letters, digits, '_', '/')");
+    }
+  }
+  std::string ros2_source;
+  if (r.get_string(t, prefix, "ros2_source", ros2_source)) {
+    if (ros2_source == "host") {
+      dev.ros2_source = Ros2Source::kHost;
+    } else if (ros2_source == "device") {
+      dev.ros2_source = Ros2Source::kDevice;
+    } else {
+      r.error(t.get("ros2_source"), prefix + ".ros2_source", "\"" + ros2_source + "\" is not one of host, device");
     }
   }
   r.get_bool(t, prefix, "capture", dev.capture);

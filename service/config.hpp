@@ -36,6 +36,9 @@ struct Mounting {
 
 enum class PortKind { kTty, kTcp };
 
+// Whose attitude the ROS 2 Imu twin carries: the daemon's host fusion or the device's own estimate.
+enum class Ros2Source { kHost, kDevice };
+
 struct DeviceConfig {
   std::string name;           // short name, unique in this file ("bow", "sim0")
   std::string device_id;      // LAN-unique id; default "<hostname>/<name>"
@@ -48,6 +51,7 @@ struct DeviceConfig {
   std::optional<std::string> estimator;  // "thesis" | "ahrs" | "none"; unset = leave the device's
   Mounting mounting;
   std::string ros2_namespace;  // empty = no ROS 2 twins for this device
+  Ros2Source ros2_source = Ros2Source::kHost;  // "host" | "device": the Imu twin's orientation
   bool capture = false;        // write a capture file of the raw stream
 
   bool operator==(const DeviceConfig&) const = default;

@@ -1,13 +1,17 @@
 // Cross-check of host fusion against the device's own estimate: the rotation angle between the two
 // attitudes at (nearly) the same device time, and a warning that is raised only when the angle has
 // stayed over the threshold for `hold_s` (one bad sample during a fast turn is not a divergence)
-// and cleared as soon as it is back under.
+// and cleared as soon as it is back under. Each attitude comes with the declination turned into it
+// (0: magnetic ENU); the device's is brought into the host's frame before the two are compared, so
+// a site's declination is never mistaken for a divergence.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 
+#include "bridge/sample_mapper.hpp"
 #include "service/config.hpp"
 
 namespace compass::service {
@@ -23,19 +27,22 @@ class CrossCheck {
  public:
   explicit CrossCheck(CrossCheckConfig config = {}) : config_(config) {}
 
-  void on_host(std::uint64_t device_time_us, const double q_wxyz[4]) {
+  void on_host(std::uint64_t device_time_us, const double q_wxyz[4], double north_declination_deg = 0.0) {
     for (int i = 0; i < 4; ++i) host_q_[i] = q_wxyz[i];
+    host_north_deg_ = north_declination_deg;
     host_time_us_ = device_time_us;
     have_host_ = true;
   }
 
   // Compares with the newest host attitude if it is within `max_skew_us` of this one.
-  void on_device(std::uint64_t device_time_us, const double q_wxyz[4]) {
+  void on_device(std::uint64_t device_time_us, const double q_wxyz[4], double north_declination_deg = 0.0) {
     if (!have_host_) return;
     const auto skew = device_time_us > host_time_us_ ? device_time_us - host_time_us_ : host_time_us_ - device_time_us;
     if (skew > kMaxSkewUs) return;
+    double q[4];
+    bridge::rotate_to_true_north(q_wxyz, host_north_deg_ - north_declination_deg, q);
     double dot = 0.0;
-    for (int i = 0; i < 4; ++i) dot += host_q_[i] * q_wxyz[i];
+    for (int i = 0; i < 4; ++i) dot += host_q_[i] * q[i];
     dot = std::min(1.0, std::fabs(dot));
     state_.divergence_deg = 2.0 * std::acos(dot) * 180.0 / M_PI;
     ++state_.comparisons;
@@ -68,6 +75,7 @@ class CrossCheck {
   CrossCheckConfig config_;
   CrossCheckState state_;
   double host_q_[4] = {1, 0, 0, 0};
+  double host_north_deg_ = 0.0;  // the declination turned into host_q_
   std::uint64_t host_time_us_ = 0;
   bool have_host_ = false;
   bool over_ = false;

@@ -65,8 +65,7 @@ bridge::SampleMapperSettings mapper_settings(const PipelineSettings& s) {
   m.publisher = s.publisher;
   m.port = s.device.port;
   m.ros2_namespace = s.device.ros2_namespace;
-  if (s.location.kind == LocationKind::kDeclination) m.declination_deg = s.location.declination_deg;
-  return m;
+  return m;  // the declination comes from host fusion (the constructor), so both use the same one
 }
 
 bridge::DevicePublisherSettings publisher_settings(const PipelineSettings& s) {
@@ -78,15 +77,28 @@ bridge::DevicePublisherSettings publisher_settings(const PipelineSettings& s) {
   p.rates.attitude_hz = s.device.rates.attitude_hz;
   p.rates.host_attitude_hz = s.device.rates.attitude_hz > 0 ? s.device.rates.attitude_hz : 100.0;
   p.rates.environment_hz = s.device.rates.environment_hz;
+  p.ros2_orientation_source = s.device.ros2_source == Ros2Source::kDevice ? bridge::Ros2OrientationSource::kDevice
+                                                                         : bridge::Ros2OrientationSource::kHost;
   return p;
 }
 
+// Angles of a sample from its quaternion, which is referenced to true north when
+// ATTITUDE_TRUE_HEADING is set and to magnetic north otherwise.
 void set_angles(compass_msg_Attitude& a) {
   const auto e = bridge::euler_from_quaternion(a.q_body_to_enu);
   a.roll_deg = e.roll_deg;
   a.pitch_deg = e.pitch_deg;
-  a.heading_magnetic_deg = e.heading_deg;
-  if (std::isfinite(a.declination_deg)) a.heading_true_deg = bridge::wrap_360(e.heading_deg + a.declination_deg);
+  if (a.flags & compass_msg_ATTITUDE_TRUE_HEADING) {
+    a.heading_true_deg = e.heading_deg;
+    a.heading_magnetic_deg = bridge::wrap_360(e.heading_deg - a.declination_deg);
+  } else {
+    a.heading_magnetic_deg = e.heading_deg;
+  }
+}
+
+// The declination turned into a sample's quaternion (0: magnetic ENU).
+double north_declination_deg(const compass_msg_Attitude& a) {
+  return (a.flags & compass_msg_ATTITUDE_TRUE_HEADING) ? a.declination_deg : 0.0;
 }
 }  // namespace
 
@@ -103,6 +115,10 @@ DevicePipeline::DevicePipeline(bridge::BridgeDomain& domain, PipelineSettings se
       mounting_(settings_.device.mounting) {
   const double host_hz = settings_.device.rates.attitude_hz > 0 ? settings_.device.rates.attitude_hz : 100.0;
   host_period_us_ = static_cast<std::uint64_t>(1e6 / host_hz);
+  // The device's attitude is published in the host's frame: true north with the declination host
+  // fusion resolved (manual or WMM at start-up), magnetic north without one.
+  const fusion::HostAttitude h = fusion_.attitude();
+  if ((h.host_flags & fusion::kHostNoTrueHeading) == 0) mapper_.set_declination_deg(h.declination_deg);
 }
 
 DevicePipeline::~DevicePipeline() = default;
@@ -130,11 +146,12 @@ void DevicePipeline::on_message(DeviceSession& session, const protocol::Message&
         } else if constexpr (std::is_same_v<T, compass_msg_Calibration>) {
           publisher_.publish(s);
           ++counters_.published;
-          const auto problems = fusion_.set_calibration(fusion::from_protocol(mapper_.calibration()));
-          if (!problems.empty()) {
-            ++counters_.calibrations_refused;
-            spdlog::warn("{}: the device's calibration {} is not used by host fusion: {}", settings_.device.name,
-                         s.calibration_id, problems.front());
+          on_calibration(s);
+        } else if constexpr (std::is_same_v<T, bridge::DeviceStatusUpdate>) {
+          // A STATUS can change the state of the model in use (stored: LOADED).
+          if (auto update = mapper_.take_calibration_update()) {
+            publisher_.publish(*update);
+            ++counters_.published;
           }
         } else if constexpr (std::is_same_v<T, bridge::DeviceText>) {
           ++counters_.device_texts;
@@ -144,9 +161,25 @@ void DevicePipeline::on_message(DeviceSession& session, const protocol::Message&
                                                                                : spdlog::level::debug;
           spdlog::log(level, "{}: device says: {}", settings_.device.name, s.text);
         }
-        // STATUS is kept by the mapper; ACK/NACK and TIME_SYNC_REPLY are the session's.
+        // ACK/NACK and TIME_SYNC_REPLY are the session's.
       },
       out);
+}
+
+// The device sends CALIBRATION when it boots, fits or receives a model, and each time restarts its
+// estimator with it (the old attitude and the field reference it learnt were made with the old
+// model). Host fusion does the same at the same frame: the next samples feed both restarted
+// estimators, so the two agree at once instead of the host re-learning its reference for half a
+// minute.
+void DevicePipeline::on_calibration(const compass_msg_Calibration& s) {
+  const auto problems = fusion_.set_calibration(fusion::from_protocol(mapper_.calibration()));
+  if (!problems.empty()) {
+    ++counters_.calibrations_refused;
+    spdlog::warn("{}: the device's calibration {} is not used by host fusion: {}", settings_.device.name,
+                 s.calibration_id, problems.front());
+  }
+  fusion_.reset();
+  cross_check_.reset();
 }
 
 void DevicePipeline::on_imu(compass_msg_RawImu& s, std::int64_t host_ns) {
@@ -176,7 +209,9 @@ void DevicePipeline::on_mag(compass_msg_RawMag& s) {
 }
 
 void DevicePipeline::on_device_attitude(compass_msg_Attitude& s) {
-  cross_check_.on_device(s.device_time_us, s.q_body_to_enu);  // both in the compass's frame
+  // Before the mounting rotation: both estimates are of the compass's own body.
+  if ((s.flags & compass_msg_ATTITUDE_INITIALISING) == 0)
+    cross_check_.on_device(s.device_time_us, s.q_body_to_enu, north_declination_deg(s));
   if (cross_check_.state().warning) s.flags |= compass_msg_ATTITUDE_DIVERGENCE;
   if (!mounting_.identity()) {
     mounting_.rotate_attitude(s.q_body_to_enu);
@@ -190,7 +225,8 @@ void DevicePipeline::publish_host_attitude(const compass_msg_RawImu& imu, std::i
   const fusion::HostAttitude h = fusion_.attitude();
   if (!h.valid) return;
   last_host_publish_us_ = imu.device_time_us;
-  cross_check_.on_host(h.time_us, h.q_body_to_enu);
+  const bool true_heading = (h.host_flags & fusion::kHostNoTrueHeading) == 0;
+  cross_check_.on_host(h.time_us, h.q_body_to_enu, true_heading ? h.declination_deg : 0.0);
   compass_msg_Attitude a{};
   copy_string(a.device_id, settings_.device.device_id);
   a.source = compass_msg_HOST;
@@ -202,7 +238,6 @@ void DevicePipeline::publish_host_attitude(const compass_msg_RawImu& imu, std::i
   a.roll_deg = h.roll_deg;
   a.pitch_deg = h.pitch_deg;
   a.heading_magnetic_deg = h.heading_magnetic_deg;
-  const bool true_heading = (h.host_flags & fusion::kHostNoTrueHeading) == 0;
   a.declination_deg = true_heading ? h.declination_deg : std::nan("");
   a.heading_true_deg = true_heading ? h.heading_true_deg : std::nan("");
   a.heading_accuracy_deg = h.heading_accuracy_deg;
@@ -215,8 +250,6 @@ void DevicePipeline::publish_host_attitude(const compass_msg_RawImu& imu, std::i
     mounting_.rotate_attitude(a.q_body_to_enu);
     set_angles(a);
   }
-  // The device's attitude gets the same true heading once the host knows the declination (WMM).
-  if (true_heading && settings_.location.kind == LocationKind::kPosition) mapper_.set_declination_deg(h.declination_deg);
   publisher_.publish(a);
   ++counters_.host_attitudes;
 }

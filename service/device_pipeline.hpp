@@ -65,6 +65,7 @@ class DevicePipeline : public SessionSink {
   void on_imu(compass_msg_RawImu& s, std::int64_t host_ns);
   void on_mag(compass_msg_RawMag& s);
   void on_device_attitude(compass_msg_Attitude& s);
+  void on_calibration(const compass_msg_Calibration& s);
   void publish_host_attitude(const compass_msg_RawImu& imu, std::int64_t host_ns);
   void log_new_errors();
 
