@@ -96,6 +96,10 @@ void set_angles(compass_msg_Attitude& a) {
   }
 }
 
+// An estimate without a magnetometer heading yet (just started or restarted, or no field samples)
+// has an arbitrary heading: it is not compared.
+constexpr std::uint32_t kNoHeadingYet = compass_msg_ATTITUDE_INITIALISING | compass_msg_ATTITUDE_MAG_UNAVAILABLE;
+
 // The declination turned into a sample's quaternion (0: magnetic ENU).
 double north_declination_deg(const compass_msg_Attitude& a) {
   return (a.flags & compass_msg_ATTITUDE_TRUE_HEADING) ? a.declination_deg : 0.0;
@@ -210,7 +214,7 @@ void DevicePipeline::on_mag(compass_msg_RawMag& s) {
 
 void DevicePipeline::on_device_attitude(compass_msg_Attitude& s) {
   // Before the mounting rotation: both estimates are of the compass's own body.
-  if ((s.flags & compass_msg_ATTITUDE_INITIALISING) == 0)
+  if ((s.flags & kNoHeadingYet) == 0)
     cross_check_.on_device(s.device_time_us, s.q_body_to_enu, north_declination_deg(s));
   if (cross_check_.state().warning) s.flags |= compass_msg_ATTITUDE_DIVERGENCE;
   if (!mounting_.identity()) {
@@ -226,7 +230,8 @@ void DevicePipeline::publish_host_attitude(const compass_msg_RawImu& imu, std::i
   if (!h.valid) return;
   last_host_publish_us_ = imu.device_time_us;
   const bool true_heading = (h.host_flags & fusion::kHostNoTrueHeading) == 0;
-  cross_check_.on_host(h.time_us, h.q_body_to_enu, true_heading ? h.declination_deg : 0.0);
+  if ((h.estimator_flags & kNoHeadingYet) == 0)
+    cross_check_.on_host(h.time_us, h.q_body_to_enu, true_heading ? h.declination_deg : 0.0);
   compass_msg_Attitude a{};
   copy_string(a.device_id, settings_.device.device_id);
   a.source = compass_msg_HOST;

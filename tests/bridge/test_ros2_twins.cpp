@@ -156,6 +156,61 @@ TEST_F(Ros2Twins, ImuWithoutAttitudeMarksOrientationNotProvided) {
   EXPECT_EQ(test::cdr_f64_at(got[0].bytes, 64), -1.0);      // orientation_covariance_[0]
 }
 
+// The Imu's orientation comes from the configured source only, whichever attitude arrived last;
+// until that source has spoken, the orientation is "not provided".
+TEST_F(Ros2Twins, ImuOrientationAlwaysComesFromTheConfiguredSource) {
+  for (const auto source : {bridge::Ros2OrientationSource::kHost, bridge::Ros2OrientationSource::kDevice}) {
+    bridge::DevicePublisherSettings ps;
+    ps.device_id = "hostA/sim1";
+    ps.ros2_namespace = "sim1";
+    ps.ros2_orientation_source = source;
+    auto pub = std::make_unique<bridge::DevicePublisher>(*domain_, ps);
+    dds::Reader<sensor_msgs_msg_dds__Imu_> reader(domain_->participant(), domain_->ros2_topics("sim1").imu,
+                                                  bridge::qos_profiles::ros2_reader());
+    // Heading 10° from the host, 50° from the device: -h about up, scalar first.
+    auto attitude = [](compass_msg_Source src, double heading_deg) {
+      compass_msg_Attitude a{};
+      a.source = src;
+      a.q_body_to_enu[0] = std::cos(-heading_deg * M_PI / 360.0);
+      a.q_body_to_enu[3] = std::sin(-heading_deg * M_PI / 360.0);
+      a.heading_accuracy_deg = 1.0;
+      return a;
+    };
+    const compass_msg_Source mine = source == bridge::Ros2OrientationSource::kHost ? compass_msg_HOST : compass_msg_DEVICE;
+    const compass_msg_Source other = mine == compass_msg_HOST ? compass_msg_DEVICE : compass_msg_HOST;
+    const double mine_deg = mine == compass_msg_HOST ? 10.0 : 50.0, other_deg = mine == compass_msg_HOST ? 50.0 : 10.0;
+    std::vector<sensor_msgs_msg_dds__Imu_> got;
+    auto publish_imu = [&] {
+      compass_msg_RawImu imu{};
+      imu.sample_time_ns = kStampNs + static_cast<int64_t>(got.size());
+      pub->publish(imu);
+      const std::size_t want = got.size() + 1;
+      test::eventually([&] {
+        reader.take_each([&](const sensor_msgs_msg_dds__Imu_& m, const dds_sample_info_t&) {
+          got.push_back(m);
+          got.back().header_.frame_id_ = nullptr;  // points into the loan
+        });
+        return got.size() >= want;
+      });
+    };
+    pub->publish(attitude(other, other_deg));  // only the other source so far
+    publish_imu();
+    pub->publish(attitude(mine, mine_deg));
+    publish_imu();
+    pub->publish(attitude(other, other_deg));  // the other one arrived last
+    publish_imu();
+    ASSERT_EQ(got.size(), 3u);
+    EXPECT_EQ(got[0].orientation_covariance_[0], -1.0) << "the configured source has not spoken yet";
+    // Own heading h is REP-103 yaw 90° - h: z = sin(yaw / 2), w = cos(yaw / 2).
+    const double yaw = (90.0 - mine_deg) * M_PI / 180.0;
+    for (std::size_t i = 1; i < got.size(); ++i) {
+      EXPECT_NEAR(got[i].orientation_.z_, std::sin(yaw / 2), 1e-12) << "sample " << i;
+      EXPECT_NEAR(got[i].orientation_.w_, std::cos(yaw / 2), 1e-12) << "sample " << i;
+      EXPECT_GT(got[i].orientation_covariance_[0], 0.0);
+    }
+  }
+}
+
 TEST(Ros2Conversion, HeadingBecomesRep103Yaw) {
   // Heading 30° (clockwise from north) is a rotation of -30° about up in the own frame; REP-103
   // yaw is counter-clockwise from east, so the same attitude is yaw 60°.

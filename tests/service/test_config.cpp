@@ -209,3 +209,22 @@ TEST(Config, TheShippedExampleIsValid) {
   ASSERT_TRUE(r.config) << all_errors(r);
   EXPECT_GE(r.config->devices.size(), 1u);
 }
+
+TEST(Config, Ros2SourceIsHostOrDeviceAndHostByDefault) {
+  const auto r = parse(R"(
+[[device]]
+name = "a"
+port = "/dev/ttyUSB0"
+ros2_namespace = "a"
+[[device]]
+name = "b"
+port = "/dev/ttyUSB1"
+ros2_source = "device"
+)");
+  ASSERT_TRUE(r.config) << all_errors(r);
+  EXPECT_EQ(r.config->devices[0].ros2_source, Ros2Source::kHost);
+  EXPECT_EQ(r.config->devices[1].ros2_source, Ros2Source::kDevice);
+  const auto bad = parse("[[device]]\nname = \"a\"\nport = \"/dev/ttyUSB0\"\nros2_source = \"both\"\n");
+  EXPECT_FALSE(bad.config);
+  EXPECT_TRUE(has_error(bad, "device[0].ros2_source: \"both\" is not one of host, device")) << all_errors(bad);
+}
