@@ -227,6 +227,52 @@ TEST(Mapping, CalibrationModelIsAppliedToTheMagnetometer) {
   EXPECT_NEAR(m.field_calibrated_ut[2], 10.0, 1e-5);
 }
 
+// compass/calibration says the state of the model it carries, from what the device did before it
+// sent CALIBRATION, and again when a later STATUS changes it; a run under way or failed does not.
+TEST(Mapping, CalibrationTopicCarriesTheStateOfItsModel) {
+  Pipeline p;
+  p.one<compass_msg_DeviceInfo>(test_info(), 1, kHeaderFlagSeqRestart);
+  auto status = [&](CalibrationState state, uint32_t t) {
+    Status st;
+    st.uptime_us = t;
+    st.calibration_state = state;
+    p.one<bridge::DeviceStatusUpdate>(st, t);
+  };
+  auto calibration = [&](uint32_t id, uint32_t t) {
+    Calibration cal;
+    cal.model.calibration_id = id;
+    return p.one<compass_msg_Calibration>(cal, t);
+  };
+  auto set_calibration_acked = [&](uint32_t t) {
+    p.one<bridge::CommandAnswer>(Ack{7, MessageType::kSetCalibration, ResultCode::kOk}, t, kHeaderFlagReply);
+  };
+  EXPECT_EQ(calibration(42, 2).state, compass_msg_LOADED) << "at boot: the stored model";
+  status(CalibrationState::kLoaded, 3);
+  EXPECT_FALSE(p.mapper_.take_calibration_update());
+
+  status(CalibrationState::kCollecting, 4);  // a run on the device
+  EXPECT_FALSE(p.mapper_.take_calibration_update()) << "the model in use has not changed";
+  EXPECT_EQ(calibration(43, 5).state, compass_msg_FITTED);
+  status(CalibrationState::kFitted, 6);
+  EXPECT_FALSE(p.mapper_.take_calibration_update());
+  status(CalibrationState::kLoaded, 7);  // CALIBRATION_STORE
+  const auto stored = p.mapper_.take_calibration_update();
+  ASSERT_TRUE(stored);
+  EXPECT_EQ(stored->state, compass_msg_LOADED);
+  EXPECT_EQ(stored->calibration_id, 43u);
+  EXPECT_EQ(stored->device_time_us, 7u);
+  EXPECT_FALSE(p.mapper_.take_calibration_update()) << "once per change";
+
+  set_calibration_acked(8);
+  EXPECT_EQ(calibration(44, 9).state, compass_msg_RECEIVED);
+  status(CalibrationState::kFailed, 10);
+  EXPECT_FALSE(p.mapper_.take_calibration_update());
+  status(CalibrationState::kNone, 11);  // not about a model with an id: ignored
+  EXPECT_FALSE(p.mapper_.take_calibration_update());
+  set_calibration_acked(12);
+  EXPECT_EQ(calibration(0, 13).state, compass_msg_NONE);
+}
+
 TEST(Mapping, CalibrationTopicCarriesTheProtocol11Fields) {
   Pipeline p;
   p.one<compass_msg_DeviceInfo>(test_info(), 1);
@@ -277,8 +323,12 @@ TEST(Mapping, AttitudeAnglesFollowTheOwnConventions) {
   p.mapper_.set_declination_deg(-35.0);
   a.heading_accuracy_counts = kHeadingAccuracyUnknown;
   s = p.one<compass_msg_Attitude>(a, 3);
+  EXPECT_NEAR(s.heading_magnetic_deg, 30.0, 0.01);
   EXPECT_NEAR(s.heading_true_deg, 355.0, 0.01);
   EXPECT_TRUE(s.flags & compass_msg_ATTITUDE_TRUE_HEADING);
+  // The quaternion is true-north ENU too: its heading is the true one.
+  EXPECT_NEAR(bridge::euler_from_quaternion(s.q_body_to_enu).heading_deg, 355.0, 0.01);
+  EXPECT_GE(s.q_body_to_enu[0], 0.0);
   EXPECT_TRUE(std::isnan(s.heading_accuracy_deg));
 }
 

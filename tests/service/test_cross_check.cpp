@@ -66,6 +66,27 @@ TEST(CrossCheck, AngleAndHeldWarning) {
   EXPECT_EQ(cc.state().comparisons, n);
 }
 
+// Each side says which declination is turned into its quaternion: a host at true north and a
+// device at magnetic north that point the same way do not diverge; a real difference still shows.
+// (Tolerances of 1e-4°: acos near 1 leaves a few µdeg of rounding.)
+TEST(CrossCheck, ComparesInOneFrameWhateverDeclinationEachSideCarries) {
+  CrossCheck cc;
+  double host_true[4], dev_magnetic[4], dev_true[4];
+  attitude(60 + 20, 5, -3, host_true);  // magnetic heading 60°, declination +20°
+  attitude(60, 5, -3, dev_magnetic);
+  cc.on_host(0, host_true, 20.0);
+  cc.on_device(0, dev_magnetic, 0.0);
+  EXPECT_NEAR(cc.state().divergence_deg, 0.0, 1e-4);
+  attitude(80, 5, -3, dev_true);
+  cc.on_device(10, dev_true, 20.0);
+  EXPECT_NEAR(cc.state().divergence_deg, 0.0, 1e-4);
+  attitude(60 + 7, 5, -3, dev_magnetic);  // the device 7° off
+  cc.on_device(20, dev_magnetic, 0.0);
+  EXPECT_NEAR(cc.state().divergence_deg, 7.0, 1e-4);
+  cc.on_device(30, dev_magnetic, 20.0);  // said to be true north: then it is 13° off the other way
+  EXPECT_NEAR(cc.state().divergence_deg, 13.0, 1e-4);
+}
+
 TEST(Mounting, CompassMountedAsItsAttitudeSaysGivesALevelVehicleFacingNorth) {
   for (const auto& [yaw, pitch, roll] : {std::tuple{90.0, 0.0, 0.0}, {0.0, 20.0, 0.0}, {0.0, 0.0, -30.0}, {45.0, 10.0, 5.0}}) {
     Mounting m;
