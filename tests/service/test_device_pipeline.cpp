@@ -280,3 +280,25 @@ TEST(DevicePipeline, HostAndDeviceAgreeRightAfterACalibrationIsAppliedAndItsStat
   })) << "compass/calibration still says " << int(rig.newest_calibration()->state);
   EXPECT_EQ(rig.newest_calibration()->calibration_id, model.calibration_id);
 }
+
+TEST(DevicePipeline, AMountingRotationKeepsTrueAndMagneticHeadingApartByTheDeclination) {
+  PipelineSettings s = settings_with_declination(kDeclinationDeg);
+  s.device.mounting.yaw_deg = 90.0;
+  s.device.mounting.pitch_deg = 10.0;
+  PipelineRig rig(s);
+  rig.run_for(8.0, [&] { rig.take_attitudes(); });
+  ASSERT_TRUE(test::eventually([&] {
+    rig.take_attitudes();
+    return rig.host.size() > 300 && rig.device.size() > 300;
+  }));
+  for (const auto* samples : {&rig.host, &rig.device}) {
+    for (const auto& [t, a] : *samples) {
+      ASSERT_TRUE(a.flags & compass_msg_ATTITUDE_TRUE_HEADING);
+      const auto e = bridge::euler_from_quaternion(a.q_body_to_enu);
+      ASSERT_NEAR(std::remainder(e.heading_deg - a.heading_true_deg, 360.0), 0.0, 1e-6) << "source " << a.source;
+      ASSERT_NEAR(std::remainder(a.heading_true_deg - a.heading_magnetic_deg, 360.0), kDeclinationDeg, 1e-6)
+          << "source " << a.source << ": the declination is applied once";
+    }
+  }
+  EXPECT_FALSE(rig.pipeline().cross_check().warning);
+}
