@@ -2,6 +2,7 @@
 # (configuration, links, clock model, capture, systemd), so it is unit-tested on its own.
 add_library(compass_service_base STATIC
   config.cpp
+  nmea_sentence.cpp
   clock_model.cpp
   systemd_notify.cpp
   tty_open.cpp
@@ -18,7 +19,7 @@ compass_warnings(compass_session)
 target_link_libraries(compass_session PUBLIC compass_service_base compass_protocol spdlog::spdlog)
 
 # The daemon: sessions + pipelines (mapping, host fusion, cross-check, publishing) + DDS commands.
-add_library(compass_daemon STATIC device_pipeline.cpp daemon.cpp simulation.cpp)
+add_library(compass_daemon STATIC device_pipeline.cpp daemon.cpp simulation.cpp nmea_output.cpp nmea_sinks.cpp)
 compass_warnings(compass_daemon)
 target_link_libraries(compass_daemon PUBLIC compass_session compass_bridge compass_fusion nlohmann_json::nlohmann_json)
 

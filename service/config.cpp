@@ -1,6 +1,7 @@
 // TOML → Config with every problem collected (not just the first), each naming file, key and reason.
 #include "service/config.hpp"
 
+#include <arpa/inet.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -10,6 +11,8 @@
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
+
+#include "service/nmea_sentence.hpp"
 
 namespace compass::service {
 
@@ -39,6 +42,26 @@ bool parse_tcp_port(const std::string& port, std::string& host, std::uint16_t& t
   auto [ptr, ec] = std::from_chars(num.data(), num.data() + num.size(), value);
   if (ec != std::errc{} || ptr != num.data() + num.size() || value == 0 || value > 65535) return false;
   tcp_port = static_cast<std::uint16_t>(value);
+  return true;
+}
+
+bool parse_nmea_endpoint(const std::string& text, NmeaEndpoint& out) {
+  const auto colon = text.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 >= text.size()) return false;
+  std::string address = text.substr(0, colon);
+  const bool bracketed = address.size() > 2 && address.front() == '[' && address.back() == ']';
+  if (bracketed) address = address.substr(1, address.size() - 2);
+  unsigned char buf[16];
+  const bool v4 = !bracketed && inet_pton(AF_INET, address.c_str(), buf) == 1;
+  const bool v6 = bracketed && inet_pton(AF_INET6, address.c_str(), buf) == 1;
+  if (!v4 && !v6) return false;
+  const std::string num = text.substr(colon + 1);
+  unsigned value = 0;
+  auto [ptr, ec] = std::from_chars(num.data(), num.data() + num.size(), value);
+  if (ec != std::errc{} || ptr != num.data() + num.size() || value == 0 || value > 65535) return false;
+  out.text = text;
+  out.address = address;
+  out.port = static_cast<std::uint16_t>(value);
   return true;
 }
 
@@ -184,10 +207,86 @@ void parse_rates(Reader& r, const toml::table& t, const std::string& prefix, Str
   if (rates.slowest_period_s() == 0.0) r.error(&t, prefix, "every stream is switched off (all rates are 0)");
 }
 
+void parse_nmea_endpoint_node(Reader& r, const toml::node& node, const std::string& key, NmeaEndpoint& out) {
+  const auto* s = node.as_string();
+  if (s == nullptr) {
+    r.error(&node, key, std::string("expected a string \"ADDRESS:PORT\", got ") + Reader::type_name(node));
+  } else if (!parse_nmea_endpoint(s->get(), out)) {
+    r.error(&node, key,
+            "\"" + s->get() + "\" is not ADDRESS:PORT (a numeric IPv4 address or [IPv6], PORT 1-65535)");
+  }
+}
+
+void parse_nmea(Reader& r, const toml::table& t, const std::string& prefix, const std::string& device_name,
+                NmeaConfig& out) {
+  out.enabled = true;
+  r.check_keys(t, prefix, {"udp", "tcp", "pty", "rate_hz", "talker", "sentences"});
+  if (const toml::node* udp = t.get("udp")) {
+    if (const auto* list = udp->as_array()) {
+      for (std::size_t i = 0; i < list->size(); ++i) {
+        NmeaEndpoint e;
+        parse_nmea_endpoint_node(r, *list->get(i), prefix + ".udp[" + std::to_string(i) + "]", e);
+        if (e.port != 0) out.udp.push_back(e);
+      }
+      if (list->empty()) r.error(udp, prefix + ".udp", "an empty list (leave the key out for no UDP output)");
+    } else {
+      NmeaEndpoint e;
+      parse_nmea_endpoint_node(r, *udp, prefix + ".udp", e);
+      if (e.port != 0) out.udp.push_back(e);
+    }
+  }
+  if (const toml::node* tcp = t.get("tcp")) {
+    NmeaEndpoint e;
+    parse_nmea_endpoint_node(r, *tcp, prefix + ".tcp", e);
+    if (e.port != 0) out.tcp = e;
+  }
+  if (r.get_string(t, prefix, "pty", out.pty)) {
+    if (out.pty.empty() || out.pty.front() != '/') {
+      r.error(t.get("pty"), prefix + ".pty", "\"" + out.pty + "\" is not an absolute path");
+    }
+    for (auto at = out.pty.find("{name}"); at != std::string::npos; at = out.pty.find("{name}", at)) {
+      out.pty.replace(at, 6, device_name);
+      at += device_name.size();
+    }
+  }
+  r.get_number(t, prefix, "rate_hz", out.rate_hz, 0.1, 50.0, "Hz");
+  if (r.get_string(t, prefix, "talker", out.talker)) {
+    const bool ok = out.talker.size() == 2 && std::all_of(out.talker.begin(), out.talker.end(), [](char c) {
+      return c >= 'A' && c <= 'Z';
+    });
+    if (!ok) r.error(t.get("talker"), prefix + ".talker", "\"" + out.talker + "\" is not two upper-case letters");
+  }
+  if (const toml::node* node = t.get("sentences")) {
+    const auto* list = node->as_array();
+    if (list == nullptr) {
+      r.error(node, prefix + ".sentences", std::string("expected a list of names, got ") + Reader::type_name(*node));
+    } else {
+      out.sentences.clear();
+      for (std::size_t i = 0; i < list->size(); ++i) {
+        const std::string key = prefix + ".sentences[" + std::to_string(i) + "]";
+        const auto* name = list->get(i)->as_string();
+        if (name == nullptr || !nmea::sentence_from_name(name->get())) {
+          r.error(list->get(i), key, "not one of \"HDG\", \"HDT\", \"XDR\", \"ROT\"");
+        } else if (std::find(out.sentences.begin(), out.sentences.end(), name->get()) != out.sentences.end()) {
+          r.error(list->get(i), key, "\"" + name->get() + "\" is listed twice");
+        } else {
+          out.sentences.push_back(name->get());
+        }
+      }
+      if (list->empty()) r.error(node, prefix + ".sentences", "empty (leave [nmea] out for no NMEA output)");
+    }
+  }
+  if (out.udp.empty() && !out.tcp && out.pty.empty() && !t.contains("udp") && !t.contains("tcp") &&
+      !t.contains("pty")) {
+    r.error(&t, prefix, "no output: give udp, tcp or pty");
+  }
+}
+
 void parse_device(Reader& r, const toml::table& t, const std::string& prefix, const std::string& hostname,
                   DeviceConfig& dev) {
   r.check_keys(t, prefix,
-               {"name", "device_id", "port", "baud", "rates", "estimator", "mounting", "ros2_namespace", "capture"});
+               {"name", "device_id", "port", "baud", "rates", "estimator", "mounting", "ros2_namespace", "capture",
+                "nmea"});
   if (!r.get_string(t, prefix, "name", dev.name)) {
     if (t.get("name") == nullptr) r.error(&t, prefix + ".name", "missing (every device needs a name)");
   } else if (!valid_name(dev.name)) {
@@ -239,6 +338,7 @@ void parse_device(Reader& r, const toml::table& t, const std::string& prefix, co
     }
   }
   r.get_bool(t, prefix, "capture", dev.capture);
+  if (const auto* n = r.get_table(t, prefix, "nmea")) parse_nmea(r, *n, prefix + ".nmea", dev.name, dev.nmea);
   if (r.get_string(t, prefix, "device_id", dev.device_id)) {
     if (dev.device_id.empty() || dev.device_id.size() > 128) {
       r.error(t.get("device_id"), prefix + ".device_id", "must be 1-128 characters");
@@ -279,7 +379,7 @@ void parse_location(Reader& r, const toml::table& t, LocationConfig& loc) {
 }
 
 void validate_unique(Reader& r, const toml::array* devices, const Config& cfg) {
-  std::set<std::string> names, ids, ports;
+  std::set<std::string> names, ids, ports, nmea_listeners;
   for (std::size_t i = 0; i < cfg.devices.size(); ++i) {
     const auto& d = cfg.devices[i];
     const toml::node* node = devices != nullptr ? devices->get(i) : nullptr;
@@ -289,6 +389,14 @@ void validate_unique(Reader& r, const toml::array* devices, const Config& cfg) {
       r.error(node, prefix + ".device_id", "\"" + d.device_id + "\" is used by an earlier device");
     }
     if (!d.port.empty() && !ports.insert(d.port).second) r.error(node, prefix + ".port", "\"" + d.port + "\" is used by an earlier device");
+    // Two devices cannot listen on one TCP port or own one pty link.
+    if (d.nmea.tcp && !nmea_listeners.insert("tcp " + d.nmea.tcp->address + " " + std::to_string(d.nmea.tcp->port)).second) {
+      r.error(node, prefix + ".nmea.tcp", "\"" + d.nmea.tcp->text + "\" is used by an earlier device");
+    }
+    if (!d.nmea.pty.empty() && !nmea_listeners.insert("pty " + d.nmea.pty).second) {
+      r.error(node, prefix + ".nmea.pty",
+              "\"" + d.nmea.pty + "\" is used by an earlier device (put {name} in the path)");
+    }
   }
 }
 

@@ -36,6 +36,26 @@ struct Mounting {
 
 enum class PortKind { kTty, kTcp };
 
+// A host:port as written and as parsed (a numeric IPv4 or IPv6 address; "[::1]:10110" for IPv6).
+struct NmeaEndpoint {
+  std::string text;  // as written
+  std::string address;
+  std::uint16_t port = 0;
+  bool operator==(const NmeaEndpoint&) const = default;
+};
+
+// NMEA 0183 heading output of one device ([device.nmea]); no output when `enabled` is false.
+struct NmeaConfig {
+  bool enabled = false;              // the table is present
+  std::vector<NmeaEndpoint> udp;     // one datagram per sentence to each
+  std::optional<NmeaEndpoint> tcp;   // listen here, stream to every client
+  std::string pty;                   // pty link path, "{name}" replaced by the device name; empty = none
+  double rate_hz = 10.0;             // Hz, sentences sets per second
+  std::string talker = "HC";         // two upper-case letters (HC: magnetic compass)
+  std::vector<std::string> sentences = {"HDG", "HDT", "XDR", "ROT"};
+  bool operator==(const NmeaConfig&) const = default;
+};
+
 struct DeviceConfig {
   std::string name;           // short name, unique in this file ("bow", "sim0")
   std::string device_id;      // LAN-unique id; default "<hostname>/<name>"
@@ -49,6 +69,7 @@ struct DeviceConfig {
   Mounting mounting;
   std::string ros2_namespace;  // empty = no ROS 2 twins for this device
   bool capture = false;        // write a capture file of the raw stream
+  NmeaConfig nmea;
 
   bool operator==(const DeviceConfig&) const = default;
 };
@@ -101,6 +122,9 @@ ConfigResult load_config_file(const std::string& path, const std::string& hostna
 
 // This machine's hostname (for default device ids).
 std::string local_hostname();
+
+// Splits "ADDRESS:PORT" with a numeric IPv4 or bracketed IPv6 address; false if it is not of that form.
+bool parse_nmea_endpoint(const std::string& text, NmeaEndpoint& out);
 
 // Splits "tcp:HOST:PORT"; false if it is not of that form.
 bool parse_tcp_port(const std::string& port, std::string& host, std::uint16_t& tcp_port);

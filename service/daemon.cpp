@@ -185,6 +185,10 @@ void Daemon::start_device(const DeviceConfig& config) {
   ss.capture_path = capture_path(config);
   dev.session = DeviceSession::create(io_, ss, *dev.pipeline);
   dev.pipeline->attach(dev.session);
+  if (config.nmea.enabled) {
+    dev.nmea = std::make_unique<NmeaOutput>(io_, config.name, config.nmea);
+    dev.pipeline->set_attitude_observer([nmea = dev.nmea.get()](const compass_msg_Attitude& a) { nmea->on_attitude(a); });
+  }
   spdlog::info("device {} ({}) on {}{}", config.name, config.device_id, config.port,
                ss.capture_path.empty() ? "" : ", capturing to " + ss.capture_path);
   dev.session->start();

@@ -20,6 +20,7 @@
 #include "service/config.hpp"
 #include "service/device_pipeline.hpp"
 #include "service/device_session.hpp"
+#include "service/nmea_output.hpp"
 #include "service/systemd_notify.hpp"
 
 namespace compass::service {
@@ -58,6 +59,7 @@ class Daemon {
 
  private:
   struct Device {
+    std::unique_ptr<NmeaOutput> nmea;  // first: outlives the pipeline that feeds it
     std::unique_ptr<DevicePipeline> pipeline;
     std::shared_ptr<DeviceSession> session;
   };

@@ -184,6 +184,7 @@ void DevicePipeline::on_device_attitude(compass_msg_Attitude& s) {
   }
   publisher_.publish(s);
   ++counters_.published;
+  if (attitude_observer_) attitude_observer_(s);
 }
 
 void DevicePipeline::publish_host_attitude(const compass_msg_RawImu& imu, std::int64_t host_ns) {
@@ -219,6 +220,7 @@ void DevicePipeline::publish_host_attitude(const compass_msg_RawImu& imu, std::i
   if (true_heading && settings_.location.kind == LocationKind::kPosition) mapper_.set_declination_deg(h.declination_deg);
   publisher_.publish(a);
   ++counters_.host_attitudes;
+  if (attitude_observer_) attitude_observer_(a);
 }
 
 void DevicePipeline::on_state(DeviceSession& session, LinkState from, LinkState to, const std::string& why) {

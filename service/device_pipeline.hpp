@@ -42,6 +42,8 @@ class DevicePipeline : public SessionSink {
   ~DevicePipeline() override;
 
   void attach(std::shared_ptr<DeviceSession> session) { session_ = std::move(session); }
+  // Called with every attitude (HOST and DEVICE) right after it is published; must not block.
+  void set_attitude_observer(std::function<void(const compass_msg_Attitude&)> f) { attitude_observer_ = std::move(f); }
   const std::shared_ptr<DeviceSession>& session() const { return session_; }
 
   void on_message(DeviceSession& session, const protocol::Message& message, const FrameTimes& times) override;
@@ -75,6 +77,7 @@ class DevicePipeline : public SessionSink {
   CrossCheck cross_check_;
   MountingRotation mounting_;
   std::shared_ptr<DeviceSession> session_;
+  std::function<void(const compass_msg_Attitude&)> attitude_observer_;
   PipelineCounters counters_;
   std::uint64_t last_host_publish_us_ = 0;
   std::uint64_t host_period_us_ = 10'000;
