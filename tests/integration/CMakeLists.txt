@@ -20,3 +20,21 @@ if(COMPASS_BENCHMARKS)
   add_test(NAME bench_compassd_e2e COMMAND bench_compassd_e2e WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(bench_compassd_e2e PROPERTIES LABELS bench TIMEOUT 180)
 endif()
+
+# NMEA 0183 output read by programs that are not ours: gpsd/gpspipe (Debian) and Signal K's parser
+# (npm, installed by the fixture from the committed lock file into the build tree).
+find_program(GPSD_EXECUTABLE gpsd PATHS /usr/sbin /sbin)
+find_program(GPSPIPE_EXECUTABLE gpspipe)
+find_program(NODE_EXECUTABLE node)
+find_program(NPM_EXECUTABLE npm)
+set(compass_nmea_node_dir ${CMAKE_BINARY_DIR}/tests/nmea)
+compass_gtest(NAME test_compassd_nmea SOURCES test_compassd_nmea.cpp LIBS compass_bridge nlohmann_json::nlohmann_json
+              LABELS integration TIMEOUT 180)
+target_compile_definitions(test_compassd_nmea PRIVATE
+  GPSD_EXECUTABLE="${GPSD_EXECUTABLE}" GPSPIPE_EXECUTABLE="${GPSPIPE_EXECUTABLE}" NODE_EXECUTABLE="${NODE_EXECUTABLE}"
+  NMEA_NODE_DIR="${compass_nmea_node_dir}" SIGNALK_CHECK_JS="${CMAKE_SOURCE_DIR}/tests/nmea/signalk_check.js")
+add_dependencies(test_compassd_nmea compassd compass-sim)
+add_test(NAME nmea_npm_ci COMMAND sh -c
+         "mkdir -p '${compass_nmea_node_dir}' && cp '${CMAKE_SOURCE_DIR}/tests/nmea/package.json' '${CMAKE_SOURCE_DIR}/tests/nmea/package-lock.json' '${compass_nmea_node_dir}/' && cd '${compass_nmea_node_dir}' && '${NPM_EXECUTABLE}' ci --no-audit --no-fund --loglevel=error")
+set_tests_properties(nmea_npm_ci PROPERTIES LABELS integration TIMEOUT 300 FIXTURES_SETUP nmea_node)
+set_tests_properties(test_compassd_nmea PROPERTIES FIXTURES_REQUIRED nmea_node)
