@@ -29,6 +29,11 @@ include(CompassSanitizers)
 include(CompassSubdirs)
 include(CompassTesting)
 
+# compass/version.hpp: the one version number every program prints with --version.
+configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/compass/version.hpp @ONLY)
+add_library(compass_version INTERFACE)
+target_include_directories(compass_version INTERFACE ${CMAKE_BINARY_DIR}/generated)
+
 enable_testing()
 
 if(COMPASS_FUZZ)

@@ -89,6 +89,15 @@ void PtyLink::announce() {
   std::fflush(stdout);
 }
 
+void PtyLink::unplug() {
+  close_pty();
+  if (!dir_.empty()) ::unlink((dir_ + "/" + name_).c_str());  // the device node is gone while unplugged
+}
+
+void PtyLink::plug() {
+  if (open_pty()) announce();
+}
+
 void PtyLink::replug() {
   close_pty();
   if (open_pty()) announce();
@@ -146,7 +155,9 @@ std::size_t StdoutLink::read(std::uint8_t* out, std::size_t capacity) {
 
 // ---- tcp
 
-TcpLink::TcpLink(std::string name, std::uint16_t port) : name_(std::move(name)), port_(port) {
+TcpLink::TcpLink(std::string name, std::uint16_t port) : name_(std::move(name)), port_(port) { listen_on_port(); }
+
+bool TcpLink::listen_on_port() {
   listen_ = ::socket(AF_INET, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   const int one = 1;
   ::setsockopt(listen_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
@@ -158,10 +169,11 @@ TcpLink::TcpLink(std::string name, std::uint16_t port) : name_(std::move(name)),
     std::fprintf(stderr, "compass-sim: %s: cannot listen on 127.0.0.1:%u: %s\n", name_.c_str(), port_, std::strerror(errno));
     if (listen_ >= 0) ::close(listen_);
     listen_ = -1;
-    return;
+    return false;
   }
   std::printf("{\"device\":\"%s\",\"tcp\":\"127.0.0.1:%u\"}\n", json_escape(name_).c_str(), port_);
   std::fflush(stdout);
+  return true;
 }
 
 TcpLink::~TcpLink() {
@@ -218,6 +230,14 @@ std::size_t TcpLink::read(std::uint8_t* out, std::size_t capacity) {
   }
   return n > 0 ? static_cast<std::size_t>(n) : 0;
 }
+
+void TcpLink::unplug() {
+  if (client_ >= 0) ::close(client_);
+  if (listen_ >= 0) ::close(listen_);
+  client_ = listen_ = -1;
+}
+
+void TcpLink::plug() { listen_on_port(); }
 
 void TcpLink::replug() {
   if (client_ >= 0) ::close(client_);

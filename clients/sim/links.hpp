@@ -18,8 +18,15 @@ class Link {
   virtual std::size_t read(std::uint8_t* out, std::size_t capacity) = 0;
   // File descriptors worth waking up for (input), for poll(2).
   virtual void fds(std::vector<int>& out) const = 0;
-  // The cable is pulled and plugged in again: a new pty / the TCP client is disconnected.
-  virtual void replug() {}
+  // The cable is pulled: the pty (and its symlink) or the TCP port goes away.
+  virtual void unplug() {}
+  // The cable is plugged in again: a new pty appears and is announced / the TCP port listens again.
+  virtual void plug() {}
+  // Pulled and plugged straight back in (the compass reboots on the way).
+  virtual void replug() {
+    unplug();
+    plug();
+  }
   virtual bool broken() const { return false; }  // the other side is gone for good (stdout EPIPE)
   std::uint64_t bytes_written() const { return bytes_written_; }
   std::uint64_t bytes_dropped() const { return bytes_dropped_; }
@@ -37,7 +44,9 @@ class PtyLink final : public Link {
   void write(const std::uint8_t* data, std::size_t size) override;
   std::size_t read(std::uint8_t* out, std::size_t capacity) override;
   void fds(std::vector<int>& out) const override { out.push_back(master_); }
-  void replug() override;
+  void unplug() override;
+  void plug() override;
+  void replug() override;  // the symlink is re-pointed, never missing
   bool open_ok() const { return master_ >= 0; }
 
  private:
@@ -71,10 +80,13 @@ class TcpLink final : public Link {
   void write(const std::uint8_t* data, std::size_t size) override;
   std::size_t read(std::uint8_t* out, std::size_t capacity) override;
   void fds(std::vector<int>& out) const override;
-  void replug() override;
+  void unplug() override;
+  void plug() override;
+  void replug() override;  // the client is disconnected; the port keeps listening
   bool open_ok() const { return listen_ >= 0; }
 
  private:
+  bool listen_on_port();
   void accept_client();
   std::string name_;
   std::uint16_t port_;

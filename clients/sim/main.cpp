@@ -35,7 +35,35 @@ struct Unit {
   std::unique_ptr<LinkFaults> faults;
   std::vector<std::uint8_t> damaged;
   std::uint64_t next_unplug_ns{0};
+  std::vector<UnplugWindow> unplugs;  // this device's --unplug windows, in time order
+  std::size_t next_window{0};
+  bool unplugged{false};
 };
+
+std::uint64_t to_ns(double s) { return static_cast<std::uint64_t>(s * 1e9); }
+
+// The cable of an --unplug window comes out or goes back in at simulated time t. While it is out the
+// compass has no power: what it would send is lost, and it boots when it comes back.
+void apply_unplug_windows(Unit& u, std::uint64_t t) {
+  if (u.next_window >= u.unplugs.size()) return;
+  const UnplugWindow& w = u.unplugs[u.next_window];
+  if (!u.unplugged && t >= to_ns(w.at_s)) {
+    u.device->run_until(to_ns(w.at_s));
+    u.device->outbox().clear();
+    u.link->unplug();
+    u.unplugged = true;
+    std::fprintf(stderr, "{\"device\":\"%s\",\"unplugged_at_s\":%.3f}\n", u.device->name().c_str(), w.at_s);
+  }
+  if (u.unplugged && t >= to_ns(w.at_s + w.for_s)) {
+    u.device->run_until(to_ns(w.at_s + w.for_s));
+    u.device->outbox().clear();
+    u.link->plug();
+    u.device->boot(protocol::ResetCause::kPowerOn);
+    u.unplugged = false;
+    ++u.next_window;
+    std::fprintf(stderr, "{\"device\":\"%s\",\"plugged_in_at_s\":%.3f}\n", u.device->name().c_str(), w.at_s + w.for_s);
+  }
+}
 
 // The Earth's field from WMM2025 for the configured place and date.
 void apply_wmm(sim::EnvironmentSettings& env) {
@@ -104,16 +132,7 @@ void print_summary(const std::vector<Unit>& units) {
 
 int main(int argc, char** argv) {
   Options o;
-  std::string error;
-  bool help = false;
-  if (!parse_options(argc, argv, o, error, help)) {
-    std::fprintf(stderr, "compass-sim: %s\n%s", error.c_str(), usage());
-    return 64;
-  }
-  if (help) {
-    std::fputs(usage(), stdout);
-    return 0;
-  }
+  if (const auto exit_code = parse_options(argc, argv, o)) return *exit_code;
   std::signal(SIGPIPE, SIG_IGN);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -164,6 +183,9 @@ int main(int argc, char** argv) {
       }
     }
     u.next_unplug_ns = o.unplug_every_s > 0 ? static_cast<std::uint64_t>(o.unplug_every_s * 1e9) : UINT64_MAX;
+    for (const UnplugWindow& w : o.unplugs) {
+      if (w.device == i) u.unplugs.push_back(w);
+    }
     print_unit(*u.device);
     u.device->boot(protocol::ResetCause::kPowerOn);
   }
@@ -188,16 +210,21 @@ int main(int argc, char** argv) {
       next_reader_check_ns = t + 100 * kStepNs;
     }
     for (Unit& u : units) {
+      apply_unplug_windows(u, t);
       if (t >= u.next_unplug_ns) {
         u.device->run_until(u.next_unplug_ns);
         u.device->outbox().clear();  // what was on the wire as the cable came out is lost
-        u.link->replug();
-        u.device->boot(protocol::ResetCause::kPowerOn);  // USB-powered: the compass restarts
+        if (!u.unplugged) {
+          u.link->replug();
+          u.device->boot(protocol::ResetCause::kPowerOn);  // USB-powered: the compass restarts
+        }
         u.next_unplug_ns += static_cast<std::uint64_t>(o.unplug_every_s * 1e9);
       }
       u.device->run_until(t);
       std::vector<std::uint8_t>& out = u.device->outbox();
-      if (!out.empty()) {
+      if (u.unplugged) {
+        out.clear();
+      } else if (!out.empty()) {
         if (faults.any()) {
           u.faults->apply(out, u.damaged);
           u.link->write(u.damaged.data(), u.damaged.size());
@@ -231,7 +258,9 @@ int main(int argc, char** argv) {
   for (Unit& u : units) {
     u.device->flush_uart();
     std::vector<std::uint8_t>& out = u.device->outbox();
-    if (faults.any()) {
+    if (u.unplugged) {
+      out.clear();
+    } else if (faults.any()) {
       u.faults->apply(out, u.damaged);
       u.link->write(u.damaged.data(), u.damaged.size());
     } else {

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/device/params.hpp"
 #include "sim/environment.hpp"
@@ -12,6 +13,13 @@
 namespace compass::sim_cli {
 
 enum class LinkKind { kPty, kStdout, kTcp };
+
+// One --unplug DEV:AT_S:FOR_S: the device's cable is out from `at_s` to `at_s + for_s` (simulated s).
+struct UnplugWindow {
+  int device{0};
+  double at_s{0};
+  double for_s{0};
+};
 
 struct Options {
   int devices{1};
@@ -29,14 +37,18 @@ struct Options {
   double drop_rate{0};                // probability that a byte is lost
   double garbage_rate{0};             // probability, per byte, of a garbage burst inserted
   double unplug_every_s{0};           // simulated replug period (0: never)
+  std::vector<UnplugWindow> unplugs;  // sorted by device, then time; windows of a device never overlap
   bool commands_from_stdin{false};    // --link stdout: read host → device bytes from stdin
   core::device::Preset preset{core::device::Preset::kMoving};
   sim::EnvironmentSettings environment{};
   bool ideal_sensors{false};          // no sensor errors or noise
 };
 
-// Parses argv. On error returns false with a message in `error`; `help` is set for --help.
-bool parse_options(int argc, char** argv, Options& out, std::string& error, bool& help);
-const char* usage();
+// Parses argv into `out`. Returns the exit code when the program should stop now (0 after --help or
+// --version, 64 after a usage error, printed), nothing when it should run.
+std::optional<int> parse_options(int argc, char** argv, Options& out);
+
+// "DEV:AT_S:FOR_S" with DEV a device name (sim3) or index (3) among `devices`; false with `error` set.
+bool parse_unplug(const std::string& spec, int devices, UnplugWindow& out, std::string& error);
 
 }  // namespace compass::sim_cli

@@ -112,6 +112,51 @@ TEST(CompassSim, UnplugRebootsTheDeviceAndCountsBoots) {
   EXPECT_EQ(boots, (std::vector<int>{1, 2, 3}));
 }
 
+TEST(CompassSim, UnplugWindowSilencesTheDeviceThenItBootsAgain) {
+  const auto dir = temp_dir("unplug_window");
+  const std::string bin = (dir / "w.bin").string(), jsonl = (dir / "w.jsonl").string();
+  ASSERT_EQ(run(kSim + " --link stdout --speed 0 --duration 6 --unplug=sim0:2:3 >" + bin + " 2>/dev/null").status, 0);
+  decode_counters(bin, jsonl);
+  std::vector<int> boots;
+  std::vector<double> imu_t_s;
+  int boot = 0;
+  for (const auto& l : read_lines(jsonl)) {
+    if (l["type"] == "DEVICE_INFO" && (l["flags"].get<int>() & 1)) boots.push_back(boot = l["boot_counter"].get<int>());
+    if (l["type"] == "RAW_IMU" && boot == 1) imu_t_s.push_back(l["t_dev_us"].get<double>() * 1e-6);
+  }
+  EXPECT_EQ(boots, (std::vector<int>{1, 2}));
+  // Before the cable came out the device streamed for about 2 s; after it came back (at 5 s) it
+  // streams for about 1 s from a new boot: 3 s of its output are missing in between.
+  ASSERT_FALSE(imu_t_s.empty());
+  EXPECT_NEAR(imu_t_s.back(), 2.0, 0.1);
+}
+
+TEST(CompassSim, UnplugWindowRemovesThePtyAndAnnouncesItAgain) {
+  const auto dir = temp_dir("unplug_pty");
+  const std::string cmd = kSim + " --link pty --devices 2 --speed 1 --duration 4 --unplug 1:0.5:1.5 --pty-dir " +
+                          dir.string() + " 2>/dev/null";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  const auto link = dir / "sim1";
+  const auto wait_for = [&](bool present) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    std::error_code ec;
+    while (std::filesystem::is_symlink(link, ec) != present && std::chrono::steady_clock::now() < end) {
+      ::usleep(10'000);
+    }
+    return std::filesystem::is_symlink(link, ec) == present;
+  };
+  EXPECT_TRUE(wait_for(true));
+  EXPECT_TRUE(wait_for(false));  // unplugged at 0.5 s
+  EXPECT_TRUE(std::filesystem::is_symlink(dir / "sim0"));  // the other device stays
+  EXPECT_TRUE(wait_for(true));   // back at 2 s
+  std::vector<std::string> devices;
+  std::array<char, 512> line{};
+  while (std::fgets(line.data(), line.size(), p)) devices.push_back(nlohmann::json::parse(line.data())["device"]);
+  ::pclose(p);
+  EXPECT_EQ(devices, (std::vector<std::string>{"sim0", "sim1", "sim1"}));
+}
+
 TEST(CompassSim, StateDirKeepsParametersAcrossRuns) {
   const auto dir = temp_dir("state");
   const std::string bin = (dir / "a.bin").string(), jsonl = (dir / "a.jsonl").string();
@@ -170,6 +215,21 @@ TEST(CompassSim, BadArgumentsAreUsageErrors) {
   EXPECT_EQ(WEXITSTATUS(run(kSim + " --link stdout --devices 2 2>/dev/null").status), 64);
   EXPECT_EQ(WEXITSTATUS(run(kSim + " --link tcp:0 2>/dev/null").status), 64);
   EXPECT_EQ(WEXITSTATUS(run(kSim + " --speed -1 2>/dev/null").status), 64);
+  EXPECT_EQ(WEXITSTATUS(run(kSim + " --ber=nan 2>/dev/null").status), 64);
+  EXPECT_EQ(WEXITSTATUS(run(kSim + " --unplug sim1:1:1 2>/dev/null").status), 64);     // only sim0
+  EXPECT_EQ(WEXITSTATUS(run(kSim + " --unplug 0:1 2>/dev/null").status), 64);          // no FOR_S
+  EXPECT_EQ(WEXITSTATUS(run(kSim + " --unplug 0:1:2 --unplug 0:2:1 2>/dev/null").status), 64);  // overlap
+}
+
+TEST(CompassSim, OptionsTakeEqualsValuesAndVersion) {
+  const RunResult v = run(kSim + " --version");
+  EXPECT_EQ(v.status, 0);
+  EXPECT_EQ(v.out.rfind("compass-sim ", 0), 0u);
+  const RunResult a = run(kSim + " --link=stdout --speed=0 --duration=1 --seed=5 2>/dev/null");
+  const RunResult b = run(kSim + " --link stdout --speed 0 --duration 1 --seed 5 2>/dev/null");
+  ASSERT_EQ(a.status, 0);
+  EXPECT_GT(a.out.size(), 5000u);
+  EXPECT_EQ(a.out, b.out);
 }
 
 #include <fcntl.h>
