@@ -2,6 +2,7 @@
 # (configuration, links, clock model, capture, systemd), so it is unit-tested on its own.
 add_library(compass_service_base STATIC
   config.cpp
+  device_defaults.cpp
   clock_model.cpp
   systemd_notify.cpp
   tty_open.cpp

@@ -11,6 +11,8 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "service/device_defaults.hpp"
+
 namespace compass::service {
 
 double StreamRates::slowest_period_s() const {
@@ -54,10 +56,13 @@ class Reader {
   void error(const toml::node* node, const std::string& key, const std::string& problem) {
     std::ostringstream out;
     out << file_;
+    std::string position;
     if (node != nullptr && node->source().begin.line != 0) {
-      out << ':' << node->source().begin.line << ':' << node->source().begin.column;
+      position = ':' + std::to_string(node->source().begin.line) + ':' + std::to_string(node->source().begin.column);
+      // A wrong [device_defaults] value reaches every device that takes it: say so once.
+      if (!reported_.insert(position + problem).second) return;
     }
-    out << ": " << key << ": " << problem;
+    out << position << ": " << key << ": " << problem;
     errors_.push_back(out.str());
   }
 
@@ -165,6 +170,7 @@ class Reader {
  private:
   std::string file_;
   std::vector<std::string> errors_;
+  std::set<std::string> reported_;  // position + problem of each error so far
 };
 
 bool valid_name(const std::string& name) {
@@ -194,8 +200,8 @@ void parse_device(Reader& r, const toml::table& t, const std::string& prefix, co
     r.error(t.get("name"), prefix + ".name",
             "\"" + dev.name + "\" is not a valid name (1-64 of letters, digits, '_', '-', '.')");
   }
+  // Without a port the device waits for a device of its name to appear at run time (simulated).
   if (!r.get_string(t, prefix, "port", dev.port)) {
-    if (t.get("port") == nullptr) r.error(&t, prefix + ".port", "missing (a tty path, /dev/serial/by-id/..., or tcp:HOST:PORT)");
   } else if (dev.port.rfind("tcp:", 0) == 0) {
     dev.port_kind = PortKind::kTcp;
     if (!parse_tcp_port(dev.port, dev.tcp_host, dev.tcp_port)) {
@@ -246,6 +252,30 @@ void parse_device(Reader& r, const toml::table& t, const std::string& prefix, co
   } else if (!dev.name.empty()) {
     dev.device_id = hostname + "/" + dev.name;
   }
+}
+
+// [device_defaults] on its own, so its mistakes are reported even when no [[device]] takes them.
+void check_device_defaults(Reader& r, const toml::table& root, const std::string& text, const std::string& source_name,
+                           const std::string& hostname) {
+  const toml::table* defaults = r.get_table(root, "", "device_defaults");
+  if (defaults == nullptr) return;
+  for (std::string_view key : kPerDeviceOnlyKeys) {
+    if (const toml::node* node = defaults->get(key)) r.error(node, "device_defaults." + std::string(key), "not a default (each device has its own)");
+  }
+  toml::table probe{{"name", "device"}, {"port", "/dev/null"}};
+  toml::table fresh = toml::parse(text, source_name);
+  take_device_defaults(probe, *fresh["device_defaults"].as_table(), "device");
+  DeviceConfig ignored;
+  parse_device(r, probe, "device_defaults", hostname, ignored);
+}
+
+// A fresh parse of the file's [device_defaults] (toml++ keeps source positions only on moved nodes).
+void take_defaults_from(const std::string& text, const std::string& source_name, toml::table& device) {
+  toml::table fresh = toml::parse(text, source_name);
+  toml::table* defaults = fresh["device_defaults"].as_table();
+  if (defaults == nullptr) return;
+  const toml::node* name = device.get("name");
+  take_device_defaults(device, *defaults, name != nullptr && name->is_string() ? name->as_string()->get() : "");
 }
 
 void parse_location(Reader& r, const toml::table& t, LocationConfig& loc) {
@@ -309,21 +339,25 @@ ConfigResult parse_config_text(const std::string& text, const std::string& sourc
   }
   Config cfg;
   cfg.source_file = source_name;
-  r.check_keys(root, "", {"device", "dds", "location", "cross_check", "commands", "capture", "logging"});
+  r.check_keys(root, "", {"device", "device_defaults", "dds", "location", "cross_check", "commands", "capture", "logging"});
+  check_device_defaults(r, root, text, source_name, hostname);
+  const bool has_defaults = root.get("device_defaults") != nullptr && root.get("device_defaults")->is_table();
+  if (has_defaults) cfg.defaults_text = text;
 
-  const toml::array* devices = nullptr;
-  if (const toml::node* node = root.get("device")) {
+  toml::array* devices = nullptr;
+  if (toml::node* node = root.get("device")) {
     devices = node->as_array();
     if (devices == nullptr) {
       r.error(node, "device", "expected an array of tables ([[device]])");
     } else {
       for (std::size_t i = 0; i < devices->size(); ++i) {
         const std::string prefix = "device[" + std::to_string(i) + "]";
-        const auto* t = devices->get(i)->as_table();
+        auto* t = devices->get(i)->as_table();
         if (t == nullptr) {
           r.error(devices->get(i), prefix, "expected a table");
           continue;
         }
+        if (has_defaults) take_defaults_from(text, source_name, *t);
         DeviceConfig dev;
         parse_device(r, *t, prefix, hostname, dev);
         cfg.devices.push_back(std::move(dev));
@@ -366,9 +400,40 @@ ConfigResult parse_config_text(const std::string& text, const std::string& sourc
     }
   }
   validate_unique(r, devices, cfg);
+  const auto waiting = std::stable_partition(cfg.devices.begin(), cfg.devices.end(), [](const DeviceConfig& d) { return !d.port.empty(); });
+  cfg.waiting_devices.assign(std::make_move_iterator(waiting), std::make_move_iterator(cfg.devices.end()));
+  cfg.devices.erase(waiting, cfg.devices.end());
   result.errors = std::move(r.errors());
   if (result.errors.empty()) result.config = std::move(cfg);
   return result;
+}
+
+std::optional<DeviceConfig> appearing_device(const Config& cfg, const std::string& name, const std::string& port,
+                                             const std::string& hostname, std::vector<std::string>& errors) {
+  for (const DeviceConfig& d : cfg.waiting_devices) {
+    if (d.name != name) continue;
+    DeviceConfig dev = d;
+    dev.port = port;
+    dev.port_kind = PortKind::kTty;
+    if (port.rfind("tcp:", 0) == 0 && parse_tcp_port(port, dev.tcp_host, dev.tcp_port)) dev.port_kind = PortKind::kTcp;
+    return dev;
+  }
+  Reader r(cfg.source_file.empty() ? "(no configuration file)" : cfg.source_file);
+  toml::table t{{"name", name}, {"port", port}};
+  if (!cfg.defaults_text.empty()) {
+    try {
+      take_defaults_from(cfg.defaults_text, cfg.source_file, t);
+    } catch (const toml::parse_error&) {
+      // parsed once already when the configuration was loaded; cannot fail now
+    }
+  }
+  DeviceConfig dev;
+  parse_device(r, t, "device_defaults (for " + name + ")", hostname, dev);
+  if (!r.errors().empty()) {
+    errors = std::move(r.errors());
+    return std::nullopt;
+  }
+  return dev;
 }
 
 ConfigResult load_config_file(const std::string& path, const std::string& hostname) {

@@ -80,7 +80,11 @@ struct LoggingConfig {
 
 struct Config {
   std::string source_file;
-  std::vector<DeviceConfig> devices;
+  std::vector<DeviceConfig> devices;          // [[device]] with a port: opened at start
+  std::vector<DeviceConfig> waiting_devices;  // [[device]] without a port: settings for the device of
+                                              // that name when it appears (compassd --simulate)
+  std::string defaults_text;                  // the file's text when it has [device_defaults], for
+                                              // devices that appear at run time
   DdsConfig dds;
   LocationConfig location;
   CrossCheckConfig cross_check;
@@ -98,6 +102,13 @@ struct ConfigResult {
 ConfigResult parse_config_text(const std::string& text, const std::string& source_name,
                                const std::string& hostname);
 ConfigResult load_config_file(const std::string& path, const std::string& hostname);
+
+// The settings of a device that appears at run time as `name` on `port` (a simulated compass): the
+// waiting [[device]] of that name if there is one, else [device_defaults] with "{name}" expanded,
+// else the built-in defaults. nullopt with `errors` ("FILE:LINE:COL: KEY: problem") when the
+// defaults make no valid device of this name.
+std::optional<DeviceConfig> appearing_device(const Config& cfg, const std::string& name, const std::string& port,
+                                             const std::string& hostname, std::vector<std::string>& errors);
 
 // This machine's hostname (for default device ids).
 std::string local_hostname();

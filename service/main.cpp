@@ -43,6 +43,27 @@ std::string find_sim() {
   return "compass-sim";
 }
 
+// With --simulate N, a [[device]] named like one of the simulated devices (sim0..simN-1) gives that
+// device its settings; its own port, if it has one, is not opened.
+void claim_simulated_devices(Config& config, unsigned simulate) {
+  auto simulated = [simulate](const DeviceConfig& d) {
+    for (unsigned i = 0; i < simulate; ++i) {
+      if (d.name == "sim" + std::to_string(i)) return true;
+    }
+    return false;
+  };
+  for (auto it = config.devices.begin(); it != config.devices.end();) {
+    if (!simulated(*it)) {
+      ++it;
+      continue;
+    }
+    spdlog::info("device {}: simulated; its settings come from the configuration, its port {} is not opened", it->name,
+                 it->port);
+    config.waiting_devices.push_back(std::move(*it));
+    it = config.devices.erase(it);
+  }
+}
+
 int print_errors(const ConfigResult& r) {
   for (const auto& e : r.errors) std::cerr << e << '\n';
   std::cerr << r.errors.size() << " error(s); compassd does not start with this configuration\n";
@@ -76,7 +97,11 @@ int main(int argc, char** argv) {
   if (!check_path.empty()) {
     const ConfigResult r = load_config_file(check_path, hostname);
     if (!r.config) return print_errors(r);
-    std::cout << check_path << ": ok, " << r.config->devices.size() << " device(s)\n";
+    std::cout << check_path << ": ok, " << r.config->devices.size() << " device(s)";
+    if (!r.config->waiting_devices.empty()) {
+      std::cout << ", " << r.config->waiting_devices.size() << " without a port (settings for a simulated device of that name)";
+    }
+    std::cout << '\n';
     return 0;
   }
 
@@ -94,6 +119,13 @@ int main(int argc, char** argv) {
   // Under systemd, journald adds its own timestamps.
   spdlog::set_pattern(std::getenv("JOURNAL_STREAM") ? "%l: %v" : "%Y-%m-%d %H:%M:%S.%e %l: %v");
   spdlog::set_level(spdlog::level::from_str(log_level.empty() ? config.logging.level : log_level));
+
+  if (simulate > 0) claim_simulated_devices(config, simulate);
+  for (const auto& d : config.waiting_devices) {
+    bool simulated = false;
+    for (unsigned i = 0; i < simulate; ++i) simulated = simulated || d.name == "sim" + std::to_string(i);
+    if (!simulated) spdlog::warn("device {} has no port: it is not opened (it waits for a simulated device of that name)", d.name);
+  }
 
   DaemonOptions opts;
   opts.config_path = config_path;
@@ -135,9 +167,16 @@ int main(int argc, char** argv) {
     ss.hostname = hostname;
     sim = std::make_unique<Simulation>(
         io, ss,
-        [&](DeviceConfig d) {
-          d.capture = capture;
-          daemon.add_extra_device(d);
+        [&](const DeviceConfig& announced) {
+          std::vector<std::string> errors;
+          auto d = appearing_device(config, announced.name, announced.port, hostname, errors);
+          if (!d) {
+            for (const auto& e : errors) spdlog::error("{}", e);
+            spdlog::error("device {}: not started ([device_defaults] give it no valid settings)", announced.name);
+            return;
+          }
+          d->capture = d->capture || capture;
+          daemon.add_extra_device(*d);
         },
         [&](int) {
           spdlog::critical("the simulator exited; compassd stops");
