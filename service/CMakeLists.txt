@@ -3,6 +3,7 @@
 add_library(compass_service_base STATIC
   config.cpp
   nmea_sentence.cpp
+  device_defaults.cpp
   clock_model.cpp
   systemd_notify.cpp
   tty_open.cpp

@@ -118,3 +118,72 @@ nmea = { udp = "127.0.0.1:10110", pty = "/run/compassd/nmea-{name}" }
   EXPECT_TRUE(has_error(r, "device[1].nmea.pty: \"/run/compassd/nmea\" is used by an earlier device")) << all_errors(r);
   EXPECT_FALSE(has_error(r, "device[2]")) << all_errors(r);  // UDP to one port from several devices is fine
 }
+
+TEST(NmeaConfig, DeviceDefaultsGiveEveryDeviceItsOutput) {
+  const auto r = parse(R"(
+[device_defaults.nmea]
+udp = ["127.0.0.1:10110", "127.0.0.1:10111"]
+pty = "/run/compassd/nmea-{name}"
+talker = "HE"
+
+[[device]]
+name = "bow"
+port = "/dev/ttyUSB0"
+
+[[device]]
+name = "mast"
+port = "/dev/ttyUSB1"
+[device.nmea]
+rate_hz = 2
+sentences = ["HDT"]
+)");
+  ASSERT_TRUE(r.config) << all_errors(r);
+  const auto& bow = r.config->devices[0].nmea;
+  const auto& mast = r.config->devices[1].nmea;
+  EXPECT_TRUE(bow.enabled);
+  EXPECT_EQ(bow.pty, "/run/compassd/nmea-bow");
+  ASSERT_EQ(bow.udp.size(), 2u);
+  EXPECT_EQ(bow.udp[1].port, 10111);
+  EXPECT_EQ(bow.talker, "HE");
+  EXPECT_EQ(bow.rate_hz, 10.0);
+  EXPECT_EQ(bow.sentences.size(), 4u);
+  // A device's own [device.nmea] keys win; the others still come from the defaults.
+  EXPECT_TRUE(mast.enabled);
+  EXPECT_EQ(mast.pty, "/run/compassd/nmea-mast");
+  EXPECT_EQ(mast.udp.size(), 2u);
+  EXPECT_EQ(mast.talker, "HE");
+  EXPECT_EQ(mast.rate_hz, 2.0);
+  EXPECT_EQ(mast.sentences, (std::vector<std::string>{"HDT"}));
+}
+
+TEST(NmeaConfig, AMistakeInTheDefaultsIsReportedOnceAtItsLine) {
+  const auto r = parse(R"(
+[device_defaults.nmea]
+udp = "localhost:10110"
+
+[[device]]
+name = "bow"
+port = "/dev/ttyUSB0"
+[[device]]
+name = "mast"
+port = "/dev/ttyUSB1"
+)");
+  EXPECT_FALSE(r.config);
+  ASSERT_EQ(r.errors.size(), 1u) << all_errors(r);
+  EXPECT_TRUE(has_error(r, "test.toml:3:7: device_defaults.nmea.udp: \"localhost:10110\" is not ADDRESS:PORT")) << all_errors(r);
+}
+
+TEST(NmeaConfig, ADefaultTcpListenerCannotServeTwoDevices) {
+  const auto r = parse(R"(
+[device_defaults.nmea]
+tcp = "127.0.0.1:10110"
+[[device]]
+name = "bow"
+port = "/dev/ttyUSB0"
+[[device]]
+name = "mast"
+port = "/dev/ttyUSB1"
+)");
+  EXPECT_FALSE(r.config);
+  EXPECT_TRUE(has_error(r, "device[1].nmea.tcp: \"127.0.0.1:10110\" is used by an earlier device")) << all_errors(r);
+}
