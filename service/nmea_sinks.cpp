@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <spdlog/spdlog.h>
 #include <stdlib.h>
+#include <sys/ioctl.h>
 #include <sys/stat.h>
 #include <termios.h>
 #include <unistd.h>
@@ -286,6 +287,13 @@ class PtySink final : public NmeaSink, public std::enable_shared_from_this<PtySi
   void send(const std::vector<std::string>& sentences) override {
     counters_.sentences += sentences.size();
     if (sentences.empty() || stopped_) return;
+    // The pty buffers far more than a heading stays useful (tens of kilobytes): beyond a second or
+    // so of unread sentences, throw the backlog away so that whoever reads gets current headings.
+    int unread = 0;
+    if (ioctl(slave_, TIOCINQ, &unread) == 0 && unread > static_cast<int>(kNmeaPtyBacklogBytes)) {
+      ++counters_.pty_dropped;
+      tcflush(slave_, TCIFLUSH);
+    }
     if (!out_.push(join(sentences))) {
       // Nobody reads: what is waiting in the pty is stale; throw it away so that a reader who
       // opens the port later starts with current headings.

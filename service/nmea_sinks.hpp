@@ -21,7 +21,7 @@ struct NmeaSinkCounters {
   std::uint64_t tcp_accepted = 0;    // clients connected
   std::uint64_t tcp_refused = 0;     // over the client limit
   std::uint64_t tcp_dropped = 0;     // too slow: queue over its bound
-  std::uint64_t pty_dropped = 0;     // sentence sets not written (nobody reading)
+  std::uint64_t pty_dropped = 0;     // unread backlogs thrown away or sets not written (nobody reading)
 };
 
 class NmeaSink {
@@ -37,6 +37,8 @@ class NmeaSink {
 // Bound of what one TCP client or the pty may have queued in compassd (bytes): at 10 sets a second
 // that is about five seconds of sentences, older headings than any autopilot would want.
 constexpr std::size_t kNmeaQueueBytes = 8 * 1024;
+// Unread bytes the pty may hold before they are thrown away (about a second at 10 sets a second).
+constexpr std::size_t kNmeaPtyBacklogBytes = 2 * 1024;
 // TCP clients served at once.
 constexpr std::size_t kNmeaMaxTcpClients = 16;
 

@@ -134,19 +134,17 @@ class CompassdNmea : public ::testing::Test {
     ASSERT_TRUE(wait_until([&] { sub.poll(); return sub.host[id].size() > 50; }, 30s))
         << read_file(dir + "/compassd.err") << read_file(dir + "/sim.err");
     // The host estimator converges for a few seconds after start; "still" means its heading has
-    // settled: under 0.2° of change over the last second of samples.
+    // settled: every sample of the last 3 s within 0.2° of the newest.
     ASSERT_TRUE(wait_until(
         [&] {
           sub.poll();
           auto& v = sub.host[id];
-          if (v.size() < 2) return false;
+          if (v.empty() || v.back().device_time_us - v.front().device_time_us < 3'000'000) return false;
           const auto& last = v.back();
-          for (auto it = v.rbegin(); it != v.rend(); ++it) {
-            if (last.device_time_us - it->device_time_us >= 1'000'000) {
-              return angle_diff_deg(last.heading_magnetic_deg, it->heading_magnetic_deg) < 0.2;
-            }
+          for (auto it = v.rbegin(); it != v.rend() && last.device_time_us - it->device_time_us <= 3'000'000; ++it) {
+            if (angle_diff_deg(last.heading_magnetic_deg, it->heading_magnetic_deg) >= 0.2) return false;
           }
-          return false;
+          return true;
         },
         60s))
         << "the host heading did not settle";
@@ -208,7 +206,14 @@ TEST_F(CompassdNmea, UdpSentencesCarryTheHostAttitude) {
   EXPECT_NEAR(std::stod(xdr[2]), a.pitch_deg, 1.0);
   EXPECT_NEAR(std::stod(xdr[6]), a.roll_deg, 1.0);
   ASSERT_EQ(rot.size(), 3u);
-  EXPECT_LT(std::fabs(std::stod(rot[1])), 30.0) << "a still compass turns at " << rot[1] << " deg/min";
+  EXPECT_EQ(rot[2], "A");
+  double worst_rot = 0.0;
+  for (const auto& d : rx.datagrams) {
+    if (d.substr(3, 3) == "ROT") worst_rot = std::max(worst_rot, std::fabs(std::stod(fields_of(d)[1])));
+  }
+  EXPECT_LT(worst_rot, 10.0) << "a still compass turning at " << worst_rot << " deg/min";
+  std::printf("%zu datagrams; HDG %s vs DDS %.2f deg; HDT %s vs DDS %.2f deg; largest |ROT| %.1f deg/min\n",
+              rx.datagrams.size(), hdg[1].c_str(), a.heading_magnetic_deg, hdt[1].c_str(), a.heading_true_deg, worst_rot);
 }
 
 // gpsd (3.22 maps HDT to ATT.heading) reads compassd's UDP stream; gpspipe -w shows the heading.
@@ -296,7 +301,7 @@ TEST_F(CompassdNmea, SignalKReadsTheSentences) {
       const double ours_deg_min = std::stod(fields_of(sentence)[1]);
       ASSERT_TRUE(v.contains("navigation.rateOfTurn")) << sentence << " (status A expected on a still compass)";
       EXPECT_NEAR(v["navigation.rateOfTurn"].get<double>(), ours_deg_min * rad / 60.0, 1e-9) << sentence;
-      EXPECT_LT(std::fabs(ours_deg_min), 30.0) << sentence;
+      EXPECT_LT(std::fabs(ours_deg_min), 10.0) << sentence;
     } else if (type == "XDR") {
       const std::string theirs = j["signalk_xdr"];
       EXPECT_EQ(sentence.substr(3, sentence.find('*') - 3), theirs.substr(3, theirs.find('*') - 3))

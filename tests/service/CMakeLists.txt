@@ -9,3 +9,4 @@ compass_gtest(NAME test_cross_check SOURCES test_cross_check.cpp LIBS compass_br
 compass_gtest(NAME test_nmea_sentence SOURCES test_nmea_sentence.cpp LIBS compass_service_base LABELS unit)
 compass_gtest(NAME test_nmea_config SOURCES test_nmea_config.cpp LIBS compass_service_base LABELS unit)
 compass_gtest(NAME test_service_device_defaults SOURCES test_device_defaults.cpp LIBS compass_service_base LABELS unit)
+compass_gtest(NAME test_nmea_output SOURCES test_nmea_output.cpp LIBS compass_daemon LABELS unit)
