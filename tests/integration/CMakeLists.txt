@@ -37,4 +37,5 @@ add_dependencies(test_compassd_nmea compassd compass-sim)
 add_test(NAME nmea_npm_ci COMMAND sh -c
          "mkdir -p '${compass_nmea_node_dir}' && cp '${CMAKE_SOURCE_DIR}/tests/nmea/package.json' '${CMAKE_SOURCE_DIR}/tests/nmea/package-lock.json' '${compass_nmea_node_dir}/' && cd '${compass_nmea_node_dir}' && '${NPM_EXECUTABLE}' ci --no-audit --no-fund --loglevel=error")
 set_tests_properties(nmea_npm_ci PROPERTIES LABELS integration TIMEOUT 300 FIXTURES_SETUP nmea_node)
-set_tests_properties(test_compassd_nmea PROPERTIES FIXTURES_REQUIRED nmea_node)
+set_tests_properties(test_compassd_nmea PROPERTIES FIXTURES_REQUIRED nmea_node
+                     ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_SOURCE_DIR}/deploy/cyclonedds/loopback.xml")

@@ -37,8 +37,14 @@ inline dds::Qos deep_telemetry_reader() {
 
 class Subscriber {
  public:
-  Subscriber()
-      : imu_(domain_.participant(), domain_.raw_imu(), deep_telemetry_reader()),
+  // `domain`: a domain of the test's own (DDS_DOMAIN_DEFAULT: the profile's, 0).
+  explicit Subscriber(dds_domainid_t domain = DDS_DOMAIN_DEFAULT)
+      : domain_([&] {
+          bridge::BridgeDomainSettings s;
+          s.domain_id = domain;
+          return s;
+        }()),
+        imu_(domain_.participant(), domain_.raw_imu(), deep_telemetry_reader()),
         attitude_(domain_.participant(), domain_.attitude(), deep_telemetry_reader()),
         status_(domain_.participant(), domain_.device_status(), bridge::qos_profiles::state_reader()),
         info_(domain_.participant(), domain_.device_info(), bridge::qos_profiles::state_reader()) {}

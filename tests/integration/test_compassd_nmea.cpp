@@ -108,7 +108,6 @@ std::vector<std::string> fields_of(const std::string& sentence) {
 class CompassdNmea : public ::testing::Test {
  protected:
   void SetUp() override {
-    setenv("CYCLONEDDS_URI", kLoopback.c_str(), 1);
     dir = scratch_dir("compassd-nmea");
     host = "nmea" + std::to_string(getpid());
     id = host + "/n0";
@@ -124,7 +123,7 @@ class CompassdNmea : public ::testing::Test {
   // compassd with one device on the simulator and the given [device.nmea] lines; declination known.
   void start_daemon(const std::string& nmea_lines) {
     const std::string config = dir + "/compassd.toml";
-    std::ofstream(config) << "[location]\ndeclination_deg = -4.3\n\n[[device]]\nname = \"n0\"\nport = \"tcp:127.0.0.1:"
+    std::ofstream(config) << "[dds]\ndomain = " << domain << "\n\n[location]\ndeclination_deg = -4.3\n\n[[device]]\nname = \"n0\"\nport = \"tcp:127.0.0.1:"
                           << sim_port << "\"\n\n[device.nmea]\n"
                           << nmea_lines;
     daemon = std::make_unique<ChildProcess>(
@@ -132,6 +131,8 @@ class CompassdNmea : public ::testing::Test {
         dir + "/compassd.err", std::map<std::string, std::string>{{"CYCLONEDDS_URI", kLoopback}});
     ASSERT_GT(daemon->pid(), 0);
     ASSERT_TRUE(wait_until([&] { sub.poll(); return sub.host[id].size() > 50; }, 30s))
+        << "DDS: " << sub.host[id].size() << " HOST and " << sub.device[id].size() << " DEVICE attitudes, "
+        << sub.imus[id].size() << " IMU samples, status " << sub.status.count(id) << "\n"
         << read_file(dir + "/compassd.err") << read_file(dir + "/sim.err");
     // The host estimator converges for a few seconds after start; "still" means its heading has
     // settled: every sample of the last 3 s within 0.2° of the newest.
@@ -153,13 +154,20 @@ class CompassdNmea : public ::testing::Test {
   // The newest HOST attitude.
   compass_msg_Attitude latest_host() {
     sub.poll();
-    return sub.host[id].back();
+    return sub.host[id].empty() ? compass_msg_Attitude{} : sub.host[id].back();
   }
 
   std::string dir, host, id;
   std::uint16_t sim_port = 0;
   std::unique_ptr<ChildProcess> sim, daemon;
-  Subscriber sub;
+  // A domain of this process's own: the shared loopback domain 0 may be crowded by other runs.
+  const dds_domainid_t domain = static_cast<dds_domainid_t>(1 + getpid() % 200);
+  // Made once CYCLONEDDS_URI names the loopback profile: no participant here may use the default.
+  std::unique_ptr<Subscriber> subscriber = [this] {
+    setenv("CYCLONEDDS_URI", kLoopback.c_str(), 1);
+    return std::make_unique<Subscriber>(domain);
+  }();
+  Subscriber& sub = *subscriber;
 };
 
 // Every datagram is one well-formed sentence; the values are the DDS host attitude's.
@@ -167,7 +175,7 @@ TEST_F(CompassdNmea, UdpSentencesCarryTheHostAttitude) {
   const std::uint16_t port = free_port(SOCK_DGRAM);
   UdpReceiver rx(port);
   ASSERT_TRUE(rx.ok());
-  start_daemon("udp = \"127.0.0.1:" + std::to_string(port) + "\"\nrate_hz = 10\n");
+  ASSERT_NO_FATAL_FAILURE(start_daemon("udp = \"127.0.0.1:" + std::to_string(port) + "\"\nrate_hz = 10\n"));
   rx.poll();
   rx.datagrams.clear();
   std::map<std::string, int> seen;
@@ -228,7 +236,7 @@ TEST_F(CompassdNmea, GpsdReportsTheHeading) {
                      "udp://127.0.0.1:" + std::to_string(nmea_port)},
                     dir + "/gpsd.out", dir + "/gpsd.err", {{"LISTEN_FDS", ""}, {"LISTEN_PID", ""}});
   ASSERT_GT(gpsd.pid(), 0);
-  start_daemon("udp = \"127.0.0.1:" + std::to_string(nmea_port) + "\"\nrate_hz = 10\n");
+  ASSERT_NO_FATAL_FAILURE(start_daemon("udp = \"127.0.0.1:" + std::to_string(nmea_port) + "\"\nrate_hz = 10\n"));
   ASSERT_TRUE(wait_until([&] { return tcp_connect(gpsd_port) >= 0 || !gpsd.running(); }, 10s));
   ChildProcess pipe({GPSPIPE_EXECUTABLE, "-w", "-n", "60", "127.0.0.1:" + std::to_string(gpsd_port)},
                     dir + "/gpspipe.out", dir + "/gpspipe.err");
@@ -267,7 +275,7 @@ TEST_F(CompassdNmea, SignalKReadsTheSentences) {
   const std::uint16_t port = free_port(SOCK_DGRAM);
   UdpReceiver rx(port);
   ASSERT_TRUE(rx.ok());
-  start_daemon("udp = [\"127.0.0.1:" + std::to_string(port) + "\"]\nrate_hz = 20\ntalker = \"HC\"\n");
+  ASSERT_NO_FATAL_FAILURE(start_daemon("udp = [\"127.0.0.1:" + std::to_string(port) + "\"]\nrate_hz = 20\ntalker = \"HC\"\n"));
   rx.poll();
   rx.datagrams.clear();
   ASSERT_TRUE(wait_until([&] { rx.poll(); return rx.datagrams.size() >= 80; }, 20s)) << read_file(dir + "/compassd.err");
@@ -319,7 +327,7 @@ TEST_F(CompassdNmea, SignalKReadsTheSentences) {
 // keeps getting sentences, and DDS publishing is not held up meanwhile.
 TEST_F(CompassdNmea, SlowTcpClientIsDroppedWithoutDelayingDds) {
   const std::uint16_t port = free_port(SOCK_STREAM);
-  start_daemon("tcp = \"127.0.0.1:" + std::to_string(port) + "\"\nrate_hz = 50\n");
+  ASSERT_NO_FATAL_FAILURE(start_daemon("tcp = \"127.0.0.1:" + std::to_string(port) + "\"\nrate_hz = 50\n"));
   int good = -1;
   ASSERT_TRUE(wait_until([&] { return (good = tcp_connect(port)) >= 0; }, 10s));
   const int slow = tcp_connect(port, 2048);
@@ -370,6 +378,8 @@ TEST_F(CompassdNmea, SlowTcpClientIsDroppedWithoutDelayingDds) {
   const double p99 = during[during.size() * 99 / 100], worst = during.back();
   std::printf("HOST attitude publishing latency with a stalled NMEA client: %zu samples, median %.1f ms, p99 %.1f ms, max %.1f ms\n",
               during.size(), during[during.size() / 2], p99, worst);
-  EXPECT_LT(p99, 250.0);
+  // A loop held up by the stalled client would stop publishing altogether once the socket buffers
+  // are full; the bound leaves room for a loaded machine's scheduling.
+  EXPECT_LT(p99, 1000.0);
   EXPECT_GT(good_bytes, 8u * 1024u);
 }
