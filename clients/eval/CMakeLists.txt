@@ -6,7 +6,7 @@ compass_warnings(compass_eval_lib)
 
 file(GLOB eval_commands CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(compass-eval main.cpp command_registry.cpp ${eval_commands})
-target_link_libraries(compass-eval PRIVATE compass_eval_lib compass_ahrs compass_thesis compass_wmm compass_baro
+target_link_libraries(compass-eval PRIVATE compass_eval_lib compass_ahrs compass_thesis compass_wmm compass_baro compass_version
                       nlohmann_json::nlohmann_json)
 compass_warnings(compass-eval)
 # calibration and turntable subcommands (h-calib): the simulated unit and host fusion.

@@ -3,6 +3,7 @@
 // calibrated and its y axis points to magnetic north) and prints one JSON line per trial, then
 // the mean. host = the AHRS in double, device = the AHRS in float (as on the MCU).
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -43,26 +44,14 @@ nlohmann::json to_json(const std::string& trial, std::string_view estimator, con
                         {"ns_per_sample", s.ns_per_sample}};
 }
 
-int run_broad(std::span<char* const> args) {
-  std::string estimator = "host";
+struct BroadOptions {
+  std::string estimator{"host"};
   std::vector<std::string> files;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string_view a = args[i];
-    if (a == "--estimator") {
-      if (i + 1 >= args.size()) {
-        std::fprintf(stderr, "compass-eval broad: --estimator needs a value\n");
-        return 2;
-      }
-      estimator = args[++i];
-    } else if (a.starts_with("--estimator=")) {
-      estimator = std::string(a.substr(12));
-    } else if (a.starts_with("--")) {
-      std::fprintf(stderr, "compass-eval broad: unknown option '%s'\n", args[i]);
-      return 2;
-    } else {
-      files.emplace_back(a);
-    }
-  }
+};
+
+int run_broad(const BroadOptions& o) {
+  const std::string& estimator = o.estimator;
+  const std::vector<std::string>& files = o.files;
   if (estimator != "host" && estimator != "device" && estimator != "thesis" && estimator != "thesis_static") {
     std::fprintf(stderr, "compass-eval broad: unknown estimator '%s' (host|device|thesis|thesis_static)\n",
                  estimator.c_str());
@@ -107,8 +96,18 @@ int run_broad(std::span<char* const> args) {
   return status;
 }
 
+std::function<int()> setup_broad(CLI::App& app) {
+  auto o = std::make_shared<BroadOptions>();
+  app.add_option("FILE", o->files, "BROAD trials, .csv or .csv.gz (one JSON line each, then the mean)")->required();
+  app.add_option("--estimator", o->estimator,
+                 "host: the AHRS in double; device: the same in float (as on the MCU); thesis: the thesis's gyro "
+                 "integration from its static solution; thesis_static: its rotation-matrix solution alone")
+      ->capture_default_str();
+  return [o] { return run_broad(*o); };
+}
+
 }  // namespace
 
-COMPASS_EVAL_COMMAND(broad, "FILE.csv[.gz]... [--estimator host|device|thesis|thesis_static]", run_broad);
+COMPASS_EVAL_COMMAND(broad, "score an estimator on BROAD trials, one JSON line per trial", setup_broad);
 
 }  // namespace compass::eval

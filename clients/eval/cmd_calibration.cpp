@@ -10,6 +10,7 @@
 // models and takes its RAW_IMU/RAW_MAG frames; models reads the models with the drivers directly.
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <cstdlib>
 #include <string>
 #include <string_view>
@@ -71,39 +72,11 @@ nlohmann::json quality_json(const fusion::CalibrationReport& r) {
   return j;
 }
 
-int run_calibration_cmd(std::span<char* const> args) {
-  std::uint64_t seed = 1;
-  bool json = false;
-  bool firmware = true;
-  sim::ErrorSpec errors{};
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string_view a = args[i];
-    if (a == "--json") {
-      json = true;
-    } else if (a == "--seed" && i + 1 < args.size()) {
-      char* end = nullptr;
-      seed = std::strtoull(args[++i], &end, 10);
-      if (end == args[i] || *end != '\0') {
-        std::fprintf(stderr, "compass-eval calibration: --seed needs a non-negative integer\n");
-        return 2;
-      }
-    } else if (a == "--pipeline" && i + 1 < args.size()) {
-      const std::string_view v = args[++i];
-      if (v != "firmware" && v != "models") {
-        std::fprintf(stderr, "compass-eval calibration: --pipeline is firmware or models, not '%s'\n", args[i]);
-        return 2;
-      }
-      firmware = v == "firmware";
-    } else if (a == "--without" && i + 1 < args.size()) {
-      if (!disable_error(errors, args[++i])) {
-        std::fprintf(stderr, "compass-eval calibration: unknown error source '%s' (%s)\n", args[i], kErrorNames);
-        return 2;
-      }
-    } else {
-      std::fprintf(stderr, "compass-eval calibration: unknown argument '%s'\nusage: compass-eval calibration [--seed S] [--json] [--without ERROR]...\n", args[i]);
-      return 2;
-    }
-  }
+int run_calibration_cmd(const SimUnitOptions& o) {
+  const std::uint64_t seed = o.seed;
+  const bool json = o.json;
+  const bool firmware = o.firmware;
+  const sim::ErrorSpec errors = o.errors;
   sim::EnvironmentSettings env{};
   double decl_unc = 0;
   if (!wmm_environment(env, decl_unc)) {
@@ -229,8 +202,10 @@ int run_calibration_cmd(std::span<char* const> args) {
 
   std::printf("Heading error at 12 level headings, seed %llu, pipeline %s (Table 5.1; degrees, estimate - truth)\n",
               static_cast<unsigned long long>(seed), firmware ? "firmware" : "models");
-  std::printf("%8s | %8s %8s | %8s %10s %10s\n", "heading", "thesis", "thesis", "sim", "min/max", "ellipsoid");
-  std::printf("%8s | %8s %8s | %8s %10s %10s\n", "", "before", "after", "before", "after", "after");
+  std::printf("paper = the thesis's published Table 5.1 (its real unit, min/max calibration); simulated = this\n"
+              "run: the uncalibrated unit, the thesis's min/max method, and the full ellipsoid procedure\n");
+  std::printf("%8s | %8s %8s | %8s %10s %10s\n", "heading", "paper", "paper", "sim.", "sim. thesis", "sim.");
+  std::printf("%8s | %8s %8s | %8s %10s %10s\n", "", "before", "after", "before", "min/max", "ellipsoid");
   for (int k = 0; k < 12; ++k) {
     std::printf("%8d | %8.2f %8.2f | %8.2f %10.3f %10.3f\n", 30 * k, kThesisBefore[k], kThesisAfter[k], rows[k].before,
                 rows[k].after_minmax, rows[k].after_ellipsoid);
@@ -266,14 +241,23 @@ int run_calibration_cmd(std::span<char* const> args) {
   std::printf("Min/max fit: residual %.3f uT (the baseline's sphere is not round: no cross-axis terms)\n",
               minmax.mag.quality.residual_ut);
   for (const auto& w : ellipsoid.warnings) std::printf("warning: %s\n", w.c_str());
-  std::printf("\n%s\n", pass ? "PASS" : "FAIL");
+  std::printf("\ncriteria: the ellipsoid fit passes its quality checks; |heading error| after the ellipsoid "
+              "calibration <= %.2f deg at all 12 headings\n",
+              kTargetAfterDeg);
+  std::printf("%s\n", pass ? "PASS" : "FAIL");
   for (const auto& r : reasons) std::printf("  %s\n", r.c_str());
   return pass ? 0 : 1;
 }
 
+std::function<int()> setup_calibration(CLI::App& app) {
+  auto o = std::make_shared<SimUnitOptions>();
+  add_sim_unit_options(app, *o);
+  return [o] { return run_calibration_cmd(*o); };
+}
+
 }  // namespace
 
-COMPASS_EVAL_COMMAND(calibration, "[--seed S] [--json] [--pipeline firmware|models] [--without ERROR_SOURCE]...",
-                     run_calibration_cmd);
+COMPASS_EVAL_COMMAND(calibration, "the user's calibration of the simulated unit and heading errors at 12 headings (thesis Table 5.1)",
+                     setup_calibration);
 
 }  // namespace compass::eval

@@ -9,6 +9,7 @@
 // runs 0). Exit 0 when the fit passes.
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <cstdlib>
 #include <string>
 #include <string_view>
@@ -26,45 +27,16 @@ constexpr double kMg = 9.80665e-3;
 constexpr double kDps = 3.14159265358979323846 / 180.0;
 constexpr const char* kAxis[3] = {"x", "y", "z"};
 
-int usage_error(const char* msg, const char* arg = "") {
-  std::fprintf(stderr,
-               "compass-eval thermal: %s%s\nusage: compass-eval thermal [--seed S] [--json] [--pipeline firmware|models] "
-               "[--noise-realisation N] [--without ERROR]...\n",
-               msg, arg);
-  return 2;
-}
+struct ThermalOptions {
+  SimUnitOptions unit;
+  std::uint32_t noise_realisation{chamber_noise_realisation(0)};  // as before a turntable test run
+};
 
-int run_thermal(std::span<char* const> args) {
-  std::uint64_t seed = 1;
-  bool json = false, firmware = true;
-  sim::ErrorSpec errors{};
-  errors.noise_realisation = chamber_noise_realisation(0);  // as before a turntable test run
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string_view a = args[i];
-    const bool has_value = i + 1 < args.size();
-    if (a == "--json") {
-      json = true;
-    } else if (a == "--seed" && has_value) {
-      char* end = nullptr;
-      seed = std::strtoull(args[++i], &end, 10);
-      if (end == args[i] || *end != '\0') return usage_error("--seed needs a non-negative integer, not ", args[i]);
-    } else if (a == "--noise-realisation" && has_value) {
-      char* end = nullptr;
-      const unsigned long n = std::strtoul(args[++i], &end, 10);
-      if (end == args[i] || *end != '\0' || n > 0xFFFFFFFFul)
-        return usage_error("--noise-realisation needs a non-negative integer, not ", args[i]);
-      errors.noise_realisation = std::uint32_t(n);
-    } else if (a == "--without" && has_value) {
-      if (!disable_error(errors, args[++i])) return usage_error("unknown error source ", args[i]);
-    } else if (a == "--pipeline" && has_value) {
-      const std::string_view v = args[++i];
-      if (v == "firmware") firmware = true;
-      else if (v == "models") firmware = false;
-      else return usage_error("--pipeline is firmware or models, not ", args[i]);
-    } else {
-      return usage_error("unknown argument ", args[i]);
-    }
-  }
+int run_thermal(const ThermalOptions& o) {
+  const std::uint64_t seed = o.unit.seed;
+  const bool json = o.unit.json, firmware = o.unit.firmware;
+  sim::ErrorSpec errors = o.unit.errors;
+  errors.noise_realisation = o.noise_realisation;
   sim::EnvironmentSettings env{};
   double unc = 0;
   if (!wmm_environment(env, unc)) {
@@ -140,11 +112,16 @@ int run_thermal(std::span<char* const> args) {
   return f.pass ? 0 : 1;
 }
 
+std::function<int()> setup_thermal(CLI::App& app) {
+  auto o = std::make_shared<ThermalOptions>();
+  add_sim_unit_options(app, o->unit);
+  app.add_option("--noise-realisation", o->noise_realisation,
+                 "the chamber run's noise (default: the one turntable --profile tempsweep calibrates with)");
+  return [o] { return run_thermal(*o); };
+}
+
 }  // namespace
 
-COMPASS_EVAL_COMMAND(thermal,
-                     "[--seed S] [--json] [--pipeline firmware|models] [--noise-realisation N] "
-                     "[--without ERROR_SOURCE]...",
-                     run_thermal);
+COMPASS_EVAL_COMMAND(thermal, "the simulated unit's climate-chamber temperature calibration", setup_thermal);
 
 }  // namespace compass::eval

@@ -105,51 +105,7 @@ struct Options {
   sim::ErrorSpec errors{};
 };
 
-int usage_error(const char* msg, const char* arg = "") {
-  std::fprintf(stderr, "compass-eval turntable: %s%s\nusage: compass-eval turntable --profile "
-               "static12|dynamic12|stability60|tempsweep [--seed S] [--repetitions N] [--json] [--pipeline firmware|models] [--no-thermal] [--without ERROR]...\n",
-               msg, arg);
-  return 2;
-}
-
-int run_turntable(std::span<char* const> args) {
-  Options o;
-  bool have_profile = false;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string_view a = args[i];
-    const bool has_value = i + 1 < args.size();
-    if (a == "--json") {
-      o.json = true;
-    } else if (a == "--profile" && has_value) {
-      o.profile_name = args[++i];
-      if (!sim::parse_profile(o.profile_name.c_str(), o.profile) ||
-          (o.profile != sim::ProfileId::kStatic12 && o.profile != sim::ProfileId::kDynamic12 &&
-           o.profile != sim::ProfileId::kStability60 && o.profile != sim::ProfileId::kTempSweep))
-        return usage_error("unknown profile ", args[i]);
-      have_profile = true;
-    } else if (a == "--seed" && has_value) {
-      char* end = nullptr;
-      o.seed = std::strtoull(args[++i], &end, 10);
-      if (end == args[i] || *end != '\0') return usage_error("--seed needs a non-negative integer, not ", args[i]);
-    } else if (a == "--repetitions" && has_value) {
-      char* end = nullptr;
-      o.repetitions = int(std::strtol(args[++i], &end, 10));
-      if (end == args[i] || *end != '\0' || o.repetitions < 1 || o.repetitions > 1000)
-        return usage_error("--repetitions needs 1..1000, not ", args[i]);
-    } else if (a == "--without" && has_value) {
-      if (!disable_error(o.errors, args[++i])) return usage_error("unknown error source ", args[i]);
-    } else if (a == "--no-thermal") {
-      o.thermal = false;
-    } else if (a == "--pipeline" && has_value) {
-      const std::string_view v = args[++i];
-      if (v == "firmware") o.firmware = true;
-      else if (v == "models") o.firmware = false;
-      else return usage_error("--pipeline is firmware or models, not ", args[i]);
-    } else {
-      return usage_error("unknown argument ", args[i]);
-    }
-  }
-  if (!have_profile) return usage_error("--profile is required");
+int run_turntable(Options o) {
   if (o.repetitions < 0) o.repetitions = o.profile == sim::ProfileId::kTempSweep ? 1 : 20;
 
   sim::EnvironmentSettings env{};
@@ -385,9 +341,11 @@ int run_turntable(std::span<char* const> args) {
                               sweep == a;
         if (relevant && std::isfinite(r.value())) max_rms[p][a] = std::max(max_rms[p][a], r.value());
       }
-  std::vector<std::string> reasons;
+  std::vector<std::string> reasons, criteria;
   auto check = [&](int axis, double limit, const char* what) {
     char b[200];
+    std::snprintf(b, sizeof b, "host %s %s <= %.2f deg, device within 0.05 deg of host", kAxes[axis], what, limit);
+    criteria.emplace_back(b);
     if (max_rms[2][axis] > limit) {
       std::snprintf(b, sizeof b, "host %s %s %.3f deg > %.2f deg", kAxes[axis], what, max_rms[2][axis], limit);
       reasons.emplace_back(b);
@@ -411,6 +369,8 @@ int run_turntable(std::span<char* const> args) {
       for (int a = 0; a < 3; ++a) {
         const double r = table.range_max[2][a][0];
         char b[200];
+        std::snprintf(b, sizeof b, "host %s 60 s jitter range <= 0.02 deg, device within 0.05 deg of host", kAxes[a]);
+        criteria.emplace_back(b);
         if (r > 0.02) {
           std::snprintf(b, sizeof b, "host %s 60 s jitter range %.4f deg > 0.02 deg", kAxes[a], r);
           reasons.emplace_back(b);
@@ -449,7 +409,8 @@ int run_turntable(std::span<char* const> args) {
           std::printf("%s\n", row.dump().c_str());
         }
     nlohmann::json summary{{"profile", o.profile_name}, {"summary", true}, {"seed", o.seed},
-                           {"repetitions", o.repetitions}, {"pass", pass}, {"reasons", reasons}};
+                           {"repetitions", o.repetitions}, {"pass", pass}, {"reasons", reasons},
+                           {"criteria", criteria}};
     for (int p = 0; p < 3; ++p)
       for (int a = 0; a < 3; ++a) summary["max_rms_err_deg"][pipes[p]->name()][kAxes[a]] = max_rms[p][a];
     std::printf("%s\n", summary.dump().c_str());
@@ -457,9 +418,12 @@ int run_turntable(std::span<char* const> args) {
     return pass ? 0 : 1;
   }
 
-  std::printf("turntable %s, seed %llu, %d repetition(s), pipeline %s; RMS error in degrees (thesis | device | host)\n",
+  std::printf("turntable %s, seed %llu, %d repetition(s), pipeline %s; RMS error in degrees (thes.sim | device | host)\n",
               o.profile_name.c_str(), static_cast<unsigned long long>(o.seed), o.repetitions,
               firmware ? "models -> firmware core -> protocol -> host" : "models -> drivers -> protocol -> host");
+  std::printf("columns, all simulated in this run: thes.sim = the thesis's method (min/max calibration, its estimator);\n"
+              "device = the firmware's own estimator; host = compassd's host fusion. \"paper\" lines quote the\n"
+              "figures the thesis published from its real turntable, for comparison only.\n");
   std::printf("calibration %08x: mag residual %.3f uT, coverage %.0f %%, alignment %.2f deg (dip misfit %.3f deg), "
               "acc bias %.3f %.3f %.3f m/s^2%s; min/max residual %.3f uT\n",
               el.model.id, el.mag.quality.residual_ut, 100 * el.mag.quality.coverage.fraction,
@@ -474,11 +438,11 @@ int run_turntable(std::span<char* const> args) {
   for (const auto& w : el.warnings) std::printf("  calibration note: %s\n", w.c_str());
   if (o.profile == sim::ProfileId::kStatic12 || o.profile == sim::ProfileId::kDynamic12) {
     const char* ref = o.profile == sim::ProfileId::kStatic12
-                          ? "thesis Table 5.2: heading 0.18-0.23, roll 0.12-0.15, pitch 0.13-0.18"
-                          : "thesis Table 5.3: 0.24-0.26 on all three angles";
-    std::printf("(%s)\n", ref);
+                          ? "Table 5.2: heading 0.18-0.23, roll 0.12-0.15, pitch 0.13-0.18 deg"
+                          : "Table 5.3: 0.24-0.26 deg on all three angles";
+    std::printf("paper, %s\n", ref);
     for (int sweep = 0; sweep < 3; ++sweep) {
-      std::printf("\n%-8s sweep | %8s %8s %8s   (errors of %s)\n", kAxes[sweep], "thesis", "device", "host", kAxes[sweep]);
+      std::printf("\n%-8s sweep | %8s %8s %8s   (errors of %s)\n", kAxes[sweep], "thes.sim", "device", "host", kAxes[sweep]);
       for (const auto& [k, r] : table.cell[2][sweep]) {
         if ((k + 500) / 1000 != sweep) continue;
         std::printf("%8d deg    | %8.3f %8.3f %8.3f\n", k - 1000 * sweep, table.cell[0][sweep][k].value(),
@@ -486,17 +450,17 @@ int run_turntable(std::span<char* const> args) {
       }
     }
   } else if (o.profile == sim::ProfileId::kStability60) {
-    std::printf("(thesis: jitter range < 0.05 deg over 60 s, sampled every second)\n\n");
-    std::printf("%-8s | %8s %8s %8s | %8s %8s %8s\n", "axis", "rms thes", "rms dev", "rms host", "rng thes", "rng dev",
+    std::printf("paper: jitter range < 0.05 deg over 60 s, sampled every second\n\n");
+    std::printf("%-8s | %8s %8s %8s | %8s %8s %8s\n", "axis", "rms tsim", "rms dev", "rms host", "rng tsim", "rng dev",
                 "rng host");
     for (int a = 0; a < 3; ++a)
       std::printf("%-8s | %8.4f %8.4f %8.4f | %8.4f %8.4f %8.4f\n", kAxes[a], table.cell[0][a][0].value(),
                   table.cell[1][a][0].value(), table.cell[2][a][0].value(), table.range_max[0][a][0],
                   table.range_max[1][a][0], table.range_max[2][a][0]);
   } else {
-    std::printf("(thesis: error < 1 deg from -20 to 40 C in a climate chamber; calibration at 25 C)\n\n");
-    std::printf("%6s | %-27s | %-27s | %-27s\n", "T (C)", "heading thes/dev/host", "roll thes/dev/host",
-                "pitch thes/dev/host");
+    std::printf("paper: error < 1 deg from -20 to 40 C in a climate chamber; calibration at 25 C\n\n");
+    std::printf("%6s | %-27s | %-27s | %-27s\n", "T (C)", "heading tsim/dev/host", "roll tsim/dev/host",
+                "pitch tsim/dev/host");
     for (const auto& [k, r] : table.cell[2][0]) {
       std::printf("%6d |", k);
       for (int a = 0; a < 3; ++a)
@@ -509,16 +473,42 @@ int run_turntable(std::span<char* const> args) {
   for (int p = 0; p < 3; ++p)
     std::printf("%s h %.3f r %.3f p %.3f%s", pipes[p]->name(), max_rms[p][0], max_rms[p][1], max_rms[p][2],
                 p < 2 ? "; " : "\n");
+  std::printf("criteria:\n");
+  for (const auto& c : criteria) std::printf("  %s\n", c.c_str());
   std::printf("%s\n", pass ? "PASS" : "FAIL");
   for (const auto& r : reasons) std::printf("  %s\n", r.c_str());
   return pass ? 0 : 1;
 }
 
+std::function<int()> setup_turntable(CLI::App& app) {
+  auto o = std::make_shared<Options>();
+  auto unit = std::make_shared<SimUnitOptions>();
+  app.add_option_function<std::string>(
+         "--profile",
+         [o](const std::string& name) {
+           o->profile_name = name;
+           sim::parse_profile(name.c_str(), o->profile);
+         },
+         "static12 (Table 5.2), dynamic12 (Table 5.3), stability60 (60 s jitter) or tempsweep (-20..40 C)")
+      ->required()
+      ->check(CLI::IsMember({"static12", "dynamic12", "stability60", "tempsweep"}));
+  app.add_option("--repetitions", o->repetitions, "runs of the profile (default 20; tempsweep 1)")->check(CLI::Range(1, 1000));
+  app.add_flag("--no-thermal", [o](std::int64_t) { o->thermal = false; },
+               "tempsweep: without the chamber's temperature calibration first");
+  add_sim_unit_options(app, *unit);
+  return [o, unit] {
+    Options run = *o;
+    run.seed = unit->seed;
+    run.json = unit->json;
+    run.firmware = unit->firmware;
+    run.errors = unit->errors;
+    return run_turntable(run);
+  };
+}
+
 }  // namespace
 
-COMPASS_EVAL_COMMAND(turntable,
-                     "--profile static12|dynamic12|stability60|tempsweep [--seed S] [--repetitions N] [--json] "
-                     "[--pipeline firmware|models] [--no-thermal] [--without ERROR_SOURCE]...",
-                     run_turntable);
+COMPASS_EVAL_COMMAND(turntable, "the thesis's turntable experiments on the simulated unit (Tables 5.2, 5.3, stability, temperature)",
+                     setup_turntable);
 
 }  // namespace compass::eval

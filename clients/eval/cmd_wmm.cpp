@@ -1,9 +1,9 @@
-// compass-eval wmm LAT LON HEIGHT_KM DECIMAL_YEAR: the WMM2025 field at a geodetic position
-// (degrees, km above the WGS-84 ellipsoid) as one JSON line. Exit 2 outside the model's dates.
-#include <cerrno>
+// compass-eval wmm LAT_DEG LON_DEG HEIGHT_M DECIMAL_YEAR: the WMM2025 field at a geodetic position
+// (degrees, metres above the WGS-84 ellipsoid, like everywhere else in the project) as one JSON
+// line. Exit 2 outside the model's dates.
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
+#include <memory>
 
 #include <nlohmann/json.hpp>
 
@@ -13,29 +13,15 @@
 namespace compass::eval {
 namespace {
 
-bool parse_number(const char* text, double& out) {
-  char* end = nullptr;
-  errno = 0;
-  out = std::strtod(text, &end);
-  return end != text && *end == '\0' && errno == 0 && std::isfinite(out);
-}
+struct WmmOptions {
+  double latitude_deg{0}, longitude_deg{0}, height_m{0}, decimal_year{0};
+};
 
-int run_wmm(std::span<char* const> args) {
-  if (args.size() != 4) {
-    std::fprintf(stderr, "usage: compass-eval wmm LAT_DEG LON_DEG HEIGHT_KM DECIMAL_YEAR\n");
-    return 2;
-  }
-  double v[4];
-  const char* names[4] = {"latitude", "longitude", "height", "decimal year"};
-  for (int i = 0; i < 4; ++i) {
-    if (!parse_number(args[std::size_t(i)], v[i])) {
-      std::fprintf(stderr, "compass-eval wmm: %s '%s' is not a number\n", names[i], args[std::size_t(i)]);
-      return 2;
-    }
-  }
+int run_wmm(const WmmOptions& o) {
+  const double v[4] = {o.latitude_deg, o.longitude_deg, o.height_m, o.decimal_year};
   using namespace compass::core::wmm;
   MagneticElements<double> m;
-  const WmmStatus status = compute(v[0], v[1], v[2], v[3], m);
+  const WmmStatus status = compute(v[0], v[1], v[2] / 1000.0, v[3], m);  // the model takes km
   if (status == WmmStatus::kDateOutOfRange) {
     std::fprintf(stderr, "compass-eval wmm: year %.4f outside WMM2025's validity %.1f..%.1f\n", v[3],
                  kWmmValidFromYear, kWmmValidUntilYear);
@@ -47,7 +33,7 @@ int run_wmm(std::span<char* const> args) {
   }
   nlohmann::json j{{"latitude_deg", v[0]},
                    {"longitude_deg", v[1]},
-                   {"height_km", v[2]},
+                   {"height_m", v[2]},
                    {"decimal_year", v[3]},
                    {"declination_deg", m.declination_deg},
                    {"inclination_deg", m.inclination_deg},
@@ -62,8 +48,17 @@ int run_wmm(std::span<char* const> args) {
   return 0;
 }
 
+std::function<int()> setup_wmm(CLI::App& app) {
+  auto o = std::make_shared<WmmOptions>();
+  app.add_option("LAT_DEG", o->latitude_deg, "geodetic latitude, degrees")->required();
+  app.add_option("LON_DEG", o->longitude_deg, "longitude, degrees east")->required();
+  app.add_option("HEIGHT_M", o->height_m, "height above the WGS-84 ellipsoid, metres")->required();
+  app.add_option("DECIMAL_YEAR", o->decimal_year, "date as a decimal year, 2025.0-2030.0")->required();
+  return [o] { return run_wmm(*o); };
+}
+
 }  // namespace
 
-COMPASS_EVAL_COMMAND(wmm, "LAT_DEG LON_DEG HEIGHT_KM DECIMAL_YEAR", run_wmm);
+COMPASS_EVAL_COMMAND(wmm, "the WMM2025 field at a place and date, as one JSON line", setup_wmm);
 
 }  // namespace compass::eval

@@ -1,34 +1,32 @@
-// compass-eval: evaluation tools, one subcommand per file (cmd_*.cpp). stdout carries results
-// only (JSON lines); diagnostics go to stderr.
-#include <cstdio>
-#include <span>
-#include <string_view>
+// compass-eval: evaluation tools, one subcommand per file (cmd_*.cpp). With --json stdout carries
+// JSON lines only; diagnostics always go to stderr. Exit 2: usage error.
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+#include <vector>
 
 #include "command_registry.hpp"
-
-namespace {
-void usage() {
-  std::fprintf(stderr, "usage: compass-eval COMMAND ARGS...\n");
-  for (const auto& c : compass::eval::commands())
-    std::fprintf(stderr, "  compass-eval %.*s %.*s\n", int(c.name.size()), c.name.data(), int(c.usage.size()),
-                 c.usage.data());
-}
-}  // namespace
+#include "compass/version.hpp"
 
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    usage();
-    return 2;
-  }
-  const std::string_view name = argv[1];
-  if (name == "-h" || name == "--help") {
-    usage();
-    return 0;
-  }
+  CLI::App app{"compass-eval: accuracy evaluations against BROAD, the WMM and the thesis's experiments in simulation"};
+  app.name("compass-eval");
+  app.set_version_flag("--version", std::string("compass-eval ") + compass::kVersion);
+  app.require_subcommand(1);
+  app.footer("Run `compass-eval COMMAND --help` for a command's arguments. Exit status: 0 pass, 1 fail or "
+             "runtime error, 2 usage error.");
+  std::vector<std::pair<CLI::App*, std::function<int()>>> subcommands;
   for (const auto& c : compass::eval::commands()) {
-    if (c.name == name) return c.run(std::span<char* const>(argv + 2, std::size_t(argc - 2)));
+    CLI::App* sub = app.add_subcommand(std::string(c.name), std::string(c.description));
+    subcommands.emplace_back(sub, c.setup(*sub));
   }
-  std::fprintf(stderr, "compass-eval: unknown command '%s'\n", argv[1]);
-  usage();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  for (auto& [sub, run] : subcommands) {
+    if (sub->parsed()) return run();
+  }
   return 2;
 }

@@ -28,18 +28,19 @@ CliResult run_eval(const std::string& args) {
 }  // namespace
 
 TEST(EvalCli, WmmPrintsOneJsonLine) {
-  const CliResult r = run_eval("wmm -33 109 51 2025.0");
+  const CliResult r = run_eval("wmm -33 109 51000 2025.0");  // height in metres
   ASSERT_EQ(r.status, 0);
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_NEAR(j["declination_deg"].get<double>(), -5.49, 0.006);  // NCEI test row
   EXPECT_NEAR(j["inclination_deg"].get<double>(), -67.50, 0.006);
   EXPECT_NEAR(j["z_nt"].get<double>(), -52710.003920, 0.1);
   EXPECT_TRUE(j.contains("declination_uncertainty_deg"));
+  EXPECT_DOUBLE_EQ(j["height_m"].get<double>(), 51000.0);
   EXPECT_FALSE(j.contains("warning"));
 }
 
 TEST(EvalCli, WmmWarnsNearThePoleAndRejectsDates) {
-  const CliResult pole = run_eval("wmm 89 -121 28 2025.0");
+  const CliResult pole = run_eval("wmm 89 -121 28000 2025.0");
   ASSERT_EQ(pole.status, 0);
   EXPECT_TRUE(nlohmann::json::parse(pole.out).contains("warning"));
   EXPECT_EQ(run_eval("wmm 45 10 0 2031.0").status, 2);
@@ -51,4 +52,22 @@ TEST(EvalCli, WmmWarnsNearThePoleAndRejectsDates) {
 TEST(EvalCli, BroadRejectsUnknownEstimator) {
   EXPECT_EQ(run_eval("broad x.csv --estimator kalman").status, 2);
   EXPECT_EQ(run_eval("broad").status, 2);
+}
+
+TEST(EvalCli, EverySubcommandHasItsOwnHelp) {
+  for (const char* sub : {"broad", "calibration", "thermal", "turntable", "wmm"}) {
+    const CliResult r = run_eval(std::string(sub) + " --help");
+    EXPECT_EQ(r.status, 0) << sub;
+    EXPECT_NE(r.out.find(std::string("compass-eval ") + sub), std::string::npos) << sub << "\n" << r.out;
+  }
+  EXPECT_NE(run_eval("turntable --help").out.find("--profile"), std::string::npos);
+  EXPECT_NE(run_eval("wmm --help").out.find("HEIGHT_M"), std::string::npos);
+}
+
+TEST(EvalCli, VersionAndEqualsValues) {
+  const CliResult v = run_eval("--version");
+  EXPECT_EQ(v.status, 0);
+  EXPECT_EQ(v.out.rfind("compass-eval ", 0), 0u) << v.out;
+  EXPECT_EQ(run_eval("broad x.csv --estimator=kalman").status, 2);
+  EXPECT_EQ(run_eval("turntable --profile=nosuch").status, 2);
 }
