@@ -6,6 +6,8 @@
 #   /etc/compassd/compassd.toml                   example configuration (prefix /usr: /etc; else PREFIX/etc)
 #   /usr/share/compassd/cyclonedds/{lan,loopback}.xml   Cyclone DDS profiles
 #   /usr/share/doc/compassd/README.md
+#   /usr/share/man/man1/<program>.1, man5/compassd.toml.5   man pages (help2man from --help/--version; the
+#                                                          configuration's page is written by hand)
 # A staged install (`cmake --install build --prefix STAGE`) puts all of it under STAGE, with the
 # unit's ExecStart pointing into STAGE (tests/deploy runs systemd-analyze verify on it).
 include(GNUInstallDirs)
@@ -18,6 +20,53 @@ foreach(program IN LISTS compass_programs)
     set_property(GLOBAL APPEND PROPERTY COMPASS_INSTALLED_PROGRAMS ${program})  # tests/deploy builds them first
   endif()
 endforeach()
+
+# One man page per program, made by help2man from its --help and --version (so it never disagrees
+# with the program), plus the hand-written compassd.toml(5).
+set(compass_program_summaries
+  "compassd=serial links of 9-axis compasses republished over Cyclone DDS"
+  "compass-echo=print compass samples from DDS"
+  "compass-replay=play a compassd capture through a pty or to stdout"
+  "compass-ctl=send commands to a compass through compassd"
+  "compass-decode=decode a compassd protocol byte stream into JSON lines"
+  "compass-sim=simulated compasses on ptys, stdout or TCP"
+  "compass-top=live view of every compass on the DDS domain"
+  "compass-record=record compass topics from DDS"
+  "compass-calibrate=calibrate a compass through compassd"
+  "compass-eval=accuracy evaluations of the compass estimators"
+  "compass-web=web dashboard and Prometheus metrics of the compasses on the DDS domain")
+find_program(HELP2MAN help2man)
+set(man_pages)
+if(HELP2MAN)
+  foreach(program IN LISTS compass_programs)
+    if(NOT TARGET ${program})
+      continue()
+    endif()
+    set(summary "${program}")
+    foreach(entry IN LISTS compass_program_summaries)
+      if(entry MATCHES "^${program}=(.*)$")
+        set(summary "${CMAKE_MATCH_1}")
+      endif()
+    endforeach()
+    set(page ${CMAKE_BINARY_DIR}/man/${program}.1)
+    add_custom_command(OUTPUT ${page}
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/man
+      COMMAND ${CMAKE_COMMAND} -E env CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/cyclonedds/loopback.xml
+              ${HELP2MAN} --no-info --no-discard-stderr --section=1 --source=compassd
+              "--name=${summary}" --include=${CMAKE_CURRENT_SOURCE_DIR}/man/see-also.h2m
+              --output=${page} $<TARGET_FILE:${program}>
+      DEPENDS ${program} ${CMAKE_CURRENT_SOURCE_DIR}/man/see-also.h2m
+      COMMENT "man page ${program}.1"
+      VERBATIM)
+    list(APPEND man_pages ${page})
+    install(FILES ${page} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+  endforeach()
+  add_custom_target(man-pages ALL DEPENDS ${man_pages})
+  set_property(GLOBAL APPEND PROPERTY COMPASS_INSTALLED_PROGRAMS man-pages)  # built before a staged install
+else()
+  message(STATUS "help2man not found: no man pages for the programs (tools/deps.sh installs it)")
+endif()
+install(FILES man/compassd.toml.5 DESTINATION ${CMAKE_INSTALL_MANDIR}/man5)
 
 install(FILES sysusers.d/compassd.conf DESTINATION lib/sysusers.d)
 install(FILES udev/70-compassd.rules DESTINATION lib/udev/rules.d)

@@ -25,5 +25,5 @@ target_link_libraries(compass_daemon PUBLIC compass_session compass_bridge compa
 
 add_executable(compassd main.cpp)
 compass_warnings(compassd)
-target_link_libraries(compassd PRIVATE compass_daemon CLI11::CLI11)
+target_link_libraries(compassd PRIVATE compass_daemon CLI11::CLI11 compass_version)
 target_compile_definitions(compassd PRIVATE COMPASS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -13,6 +13,7 @@
 #include "service/config.hpp"
 #include "service/daemon.hpp"
 #include "service/simulation.hpp"
+#include "compass/version.hpp"
 
 namespace fs = std::filesystem;
 using namespace compass::service;
@@ -73,6 +74,8 @@ int print_errors(const ConfigResult& r) {
 
 int main(int argc, char** argv) {
   CLI::App app{"compassd: serial links of 9-axis compasses republished over Cyclone DDS"};
+  app.name("compassd");
+  app.set_version_flag("--version", std::string("compassd ") + compass::kVersion);
   std::string config_path, check_path, log_level, sim_path, hostname, capture_dir;
   unsigned simulate = 0;
   std::vector<std::string> sim_args;

@@ -22,18 +22,18 @@ bash tools/deps.sh
 stage_done "dependencies"
 
 stage "release build"
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DCOMPASS_WERROR=ON
 cmake --build build -j "$jobs"
 stage_done "release build"
 
 stage "sanitizer build (ASan + UBSan)"
-cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCOMPASS_SANITIZE=ON \
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCOMPASS_SANITIZE=ON -DCOMPASS_WERROR=ON \
   -DCOMPASS_BENCHMARKS=OFF -DCOMPASS_FIRMWARE=OFF
 cmake --build build-asan -j "$jobs"
 stage_done "sanitizer build"
 
 stage "fuzz build (clang, libFuzzer)"
-CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCOMPASS_FUZZ=ON
+CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCOMPASS_FUZZ=ON -DCOMPASS_WERROR=ON
 cmake --build build-fuzz -j "$jobs"
 stage_done "fuzz build"
 

@@ -24,6 +24,7 @@
 #include "collector.hpp"
 #include "sources.hpp"
 #include "svg_plot.hpp"
+#include "compass/version.hpp"
 
 namespace {
 
@@ -54,6 +55,8 @@ nlohmann::json model_json(const compass::fusion::CalibrationModel& m) {
 int main(int argc, char** argv) {
   using namespace compass;
   CLI::App app{"Calibrate a compass through compassd: turn it through every direction while this runs."};
+  app.name("compass-calibrate");
+  app.set_version_flag("--version", std::string("compass-calibrate ") + compass::kVersion);
   std::string device, from, plot, save;
   bool yes = false, json = false, dry_run = false;
   calibrate::DdsCollectSettings dds;

@@ -15,6 +15,7 @@
 #include "bridge/dds/reader.hpp"
 #include "bridge/dds/writer.hpp"
 #include "bridge/qos_profiles.hpp"
+#include "compass/version.hpp"
 
 namespace qp = compass::bridge::qos_profiles;
 using namespace std::chrono_literals;
@@ -41,6 +42,8 @@ const char* device_code_name(unsigned code) {
 
 int main(int argc, char** argv) {
   CLI::App app{"compass-ctl: send a command to a compass through compassd and print the device's reply"};
+  app.name("compass-ctl");
+  app.set_version_flag("--version", std::string("compass-ctl ") + compass::kVersion);
   app.require_subcommand(1);
   std::string device;
   double timeout_s = 5.0;

@@ -5,5 +5,5 @@ target_link_libraries(compass_message_json PUBLIC compass_protocol nlohmann_json
 compass_warnings(compass_message_json)
 
 add_executable(compass-decode main.cpp)
-target_link_libraries(compass-decode PRIVATE compass_message_json)
+target_link_libraries(compass-decode PRIVATE compass_message_json compass_version)
 compass_warnings(compass-decode)

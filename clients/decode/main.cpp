@@ -5,6 +5,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "clients/decode/message_json.hpp"
+#include "compass/version.hpp"
 #include "protocol/time_unwrap.hpp"
 
 namespace {
@@ -21,11 +23,6 @@ using namespace compass;
 
 constexpr int kExitUnreadable = 2;
 constexpr int kExitUsage = 64;
-
-const char* kUsage =
-    "usage: compass-decode [FILE|-]\n"
-    "Decodes a compassd protocol stream (FILE, or stdin for - or no argument).\n"
-    "stdout: one JSON object per accepted message; stderr: one JSON object of counters.\n";
 
 std::string dump(const decode::Json& j) {
   // Invalid UTF-8 in TEXT is replaced, never fatal: the stream is outside input.
@@ -67,22 +64,18 @@ class StreamPrinter {
 }  // namespace
 
 int main(int argc, char** argv) {
+  CLI::App app{"compass-decode: decodes a compassd protocol byte stream into JSON lines"};
+  app.name("compass-decode");
+  app.set_version_flag("--version", std::string("compass-decode ") + kVersion);
+  app.footer("stdout: one JSON object per accepted message, one per line; stderr: one JSON object of decoder\n"
+             "counters at the end. Exit status: 0 on any stream content, 2 when the input cannot be read,\n"
+             "64 on a usage error.");
   std::string path = "-";
-  if (argc > 2) {
-    std::fputs(kUsage, stderr);
-    return kExitUsage;
-  }
-  if (argc == 2) {
-    const std::string arg = argv[1];
-    if (arg == "-h" || arg == "--help") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-    if (arg.size() > 1 && arg[0] == '-') {
-      std::fprintf(stderr, "compass-decode: unknown option '%s'\n%s", arg.c_str(), kUsage);
-      return kExitUsage;
-    }
-    path = arg;
+  app.add_option("FILE", path, "a recorded stream (e.g. compass-sim --link stdout > FILE); - or none: stdin");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : kExitUsage;
   }
 
   const int fd = path == "-" ? STDIN_FILENO : ::open(path.c_str(), O_RDONLY | O_CLOEXEC);

@@ -3,6 +3,7 @@
 // Exit 0 when N samples arrived (or, without --count, any), 1 if none arrived, 2 if fewer than N,
 // 64 on a usage error. DDS settings come from $CYCLONEDDS_URI as for every Cyclone program.
 #include "echo.hpp"
+#include "compass/version.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -20,6 +21,8 @@ void on_signal(int) { g_stop.store(true); }
 int main(int argc, char** argv) {
   using compass::echo::EchoOptions;
   CLI::App app{"Print compass samples from DDS, like `ros2 topic echo`."};
+  app.name("compass-echo");
+  app.set_version_flag("--version", std::string("compass-echo ") + compass::kVersion);
   std::string topic = "all";
   EchoOptions o;
   uint64_t count = 0;
@@ -36,6 +39,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);

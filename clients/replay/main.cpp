@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "service/capture.hpp"
+#include "compass/version.hpp"
 
 using namespace compass::service;
 using Clock = std::chrono::steady_clock;
@@ -58,6 +59,8 @@ bool write_all(int fd, const std::uint8_t* data, std::size_t n, int master_to_dr
 
 int main(int argc, char** argv) {
   CLI::App app{"compass-replay: play a compassd capture through a pty or to stdout"};
+  app.name("compass-replay");
+  app.set_version_flag("--version", std::string("compass-replay ") + compass::kVersion);
   std::string file, link, name;
   bool use_pty = false, use_stdout = false;
   double speed = 1.0, hold_s = 1.0, wait_s = 30.0;

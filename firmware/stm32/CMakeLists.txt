@@ -21,6 +21,7 @@ ExternalProject_Add(compass_firmware
     -DCOMPASS_REPO_DIR=${CMAKE_SOURCE_DIR}
     -DCOMPASS_IMAGE_DIR=${COMPASS_FIRMWARE_DIR}
     -DCOMPASS_HOST_BINARY_DIR=${CMAKE_BINARY_DIR}
+    -DCOMPASS_WERROR=${COMPASS_WERROR}
   # The machine is shared: the sub-build never runs more than two compilers.
   BUILD_COMMAND ${CMAKE_COMMAND} --build <BINARY_DIR> -j 2
   BUILD_ALWAYS ON

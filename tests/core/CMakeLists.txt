@@ -9,7 +9,7 @@ find_program(COMPASS_ARM_GXX arm-none-eabi-g++)
 if(COMPASS_ARM_GXX)
   add_test(NAME core_compiles_for_arm
            COMMAND ${COMPASS_ARM_GXX} -std=c++17 -mcpu=cortex-m3 -mthumb -Os -fno-exceptions -fno-rtti
-                   -Wall -Wextra -Wpedantic -Werror -I${CMAKE_SOURCE_DIR}/firmware
+                   -Wall -Wextra -Wpedantic $<$<BOOL:${COMPASS_WERROR}>:-Werror> -I${CMAKE_SOURCE_DIR}/firmware
                    -I${CMAKE_BINARY_DIR}/firmware/core/wmm/generated
                    -c ${CMAKE_CURRENT_SOURCE_DIR}/arm_compile_check.cpp -o ${CMAKE_CURRENT_BINARY_DIR}/arm_compile_check.o)
   set_tests_properties(core_compiles_for_arm PROPERTIES LABELS unit TIMEOUT 120)

@@ -45,8 +45,11 @@ compass_portable_library(compass_fw_protocol protocol)
 compass_portable_library(compass_fw_core core)
 compass_portable_library(compass_fw_sim sim)
 
-# Own platform code: every warning is an error.
-set(own_flags -Wall -Wextra -Wpedantic -Werror -Wdouble-promotion -Wshadow)
+# Own platform code: every warning, an error when the project's CI asks (COMPASS_WERROR).
+set(own_flags -Wall -Wextra -Wpedantic -Wdouble-promotion -Wshadow)
+if(COMPASS_WERROR)
+  list(APPEND own_flags -Werror)
+endif()
 set(common_sources
   ${stm32}/startup.cpp ${stm32}/stack.cpp ${stm32}/systick_clock.cpp ${stm32}/usart1.cpp
   ${stm32}/iwdg.cpp ${stm32}/core_adapters.cpp)
