@@ -20,3 +20,6 @@ if(COMPASS_BENCHMARKS)
   add_test(NAME bench_compassd_e2e COMMAND bench_compassd_e2e WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(bench_compassd_e2e PROPERTIES LABELS bench TIMEOUT 180)
 endif()
+compass_gtest(NAME test_ctl_calibration_file SOURCES test_ctl_calibration_file.cpp LIBS nlohmann_json::nlohmann_json
+              LABELS integration TIMEOUT 120)
+add_dependencies(test_ctl_calibration_file ${compass_integration_programs})
