@@ -20,6 +20,9 @@ if(COMPASS_BENCHMARKS)
   add_test(NAME bench_compassd_e2e COMMAND bench_compassd_e2e WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(bench_compassd_e2e PROPERTIES LABELS bench TIMEOUT 180)
 endif()
+compass_gtest(NAME test_ctl_calibration_file SOURCES test_ctl_calibration_file.cpp LIBS nlohmann_json::nlohmann_json
+              LABELS integration TIMEOUT 120)
+add_dependencies(test_ctl_calibration_file ${compass_integration_programs})
 
 # NMEA 0183 output read by programs that are not ours: gpsd/gpspipe (Debian) and Signal K's parser
 # (npm, installed by the fixture from the committed lock file into the build tree).
