@@ -106,7 +106,7 @@ std::vector<std::string> fields_of(const std::string& sentence) {
 }  // namespace
 
 class CompassdNmea : public ::testing::Test {
- protected:
+ public:
   void SetUp() override {
     dir = scratch_dir("compassd-nmea");
     host = "nmea" + std::to_string(getpid());
@@ -224,20 +224,28 @@ TEST_F(CompassdNmea, UdpSentencesCarryTheHostAttitude) {
               rx.datagrams.size(), hdg[1].c_str(), a.heading_magnetic_deg, hdt[1].c_str(), a.heading_true_deg, worst_rot);
 }
 
-// gpsd (3.22 maps HDT to ATT.heading) reads compassd's UDP stream; gpspipe -w shows the heading.
-TEST_F(CompassdNmea, GpsdReportsTheHeading) {
+// Its own gpsd on `source` (foreground, no waiting for clients, a control socket in our scratch
+// directory, a private client port, never the system's socket-activated service); gpspipe -w must
+// report ATT.heading (gpsd 3.22 maps HDT to it) within 1° of the DDS HOST true heading.
+void expect_gpsd_heading(CompassdNmea& t, const std::string& source, const std::string& nmea_lines,
+                         std::uint16_t gpsd_port) {
   ASSERT_TRUE(fs::exists(GPSD_EXECUTABLE) && fs::exists(GPSPIPE_EXECUTABLE))
       << "gpsd and gpspipe are needed (bash tools/deps.sh installs gpsd and gpsd-clients)";
-  const std::uint16_t nmea_port = free_port(SOCK_DGRAM);
-  const std::uint16_t gpsd_port = free_port(SOCK_STREAM);
-  // Its own gpsd: foreground, no waiting for clients, a control socket in our scratch directory,
-  // a private client port, never the system's socket-activated service.
-  ChildProcess gpsd({GPSD_EXECUTABLE, "-N", "-n", "-b", "-S", std::to_string(gpsd_port), "-F", dir + "/gpsd.sock",
-                     "udp://127.0.0.1:" + std::to_string(nmea_port)},
-                    dir + "/gpsd.out", dir + "/gpsd.err", {{"LISTEN_FDS", ""}, {"LISTEN_PID", ""}});
-  ASSERT_GT(gpsd.pid(), 0);
-  ASSERT_NO_FATAL_FAILURE(start_daemon("udp = \"127.0.0.1:" + std::to_string(nmea_port) + "\"\nrate_hz = 10\n"));
-  ASSERT_TRUE(wait_until([&] { return tcp_connect(gpsd_port) >= 0 || !gpsd.running(); }, 10s));
+  const std::string& dir = t.dir;
+  std::unique_ptr<ChildProcess> gpsd;
+  const auto start_gpsd = [&] {
+    gpsd = std::make_unique<ChildProcess>(
+        std::vector<std::string>{GPSD_EXECUTABLE, "-N", "-n", "-b", "-S", std::to_string(gpsd_port), "-F",
+                                 dir + "/gpsd.sock", source},
+        dir + "/gpsd.out", dir + "/gpsd.err", std::map<std::string, std::string>{{"LISTEN_FDS", ""}, {"LISTEN_PID", ""}});
+  };
+  // A UDP source must be bound before compassd sends; a pty must exist before gpsd opens it.
+  const bool udp = source.rfind("udp://", 0) == 0;
+  if (udp) start_gpsd();
+  ASSERT_NO_FATAL_FAILURE(t.start_daemon(nmea_lines));
+  if (!udp) start_gpsd();
+  ASSERT_GT(gpsd->pid(), 0);
+  ASSERT_TRUE(wait_until([&] { return tcp_connect(gpsd_port) >= 0 || !gpsd->running(); }, 10s));
   ChildProcess pipe({GPSPIPE_EXECUTABLE, "-w", "-n", "60", "127.0.0.1:" + std::to_string(gpsd_port)},
                     dir + "/gpspipe.out", dir + "/gpspipe.err");
   std::vector<nlohmann::json> atts;
@@ -255,15 +263,27 @@ TEST_F(CompassdNmea, GpsdReportsTheHeading) {
       30s))
       << "gpspipe:\n" << read_file(dir + "/gpspipe.out") << read_file(dir + "/gpspipe.err") << "\ngpsd:\n"
       << read_file(dir + "/gpsd.err");
-  const compass_msg_Attitude a = latest_host();
+  const compass_msg_Attitude a = t.latest_host();
   ASSERT_TRUE(std::isfinite(a.heading_true_deg));
   for (const auto& att : atts) {
     const double heading = att["heading"].get<double>();
     EXPECT_LT(angle_diff_deg(heading, a.heading_true_deg), 1.0)
         << "gpsd ATT.heading " << heading << " vs DDS heading_true_deg " << a.heading_true_deg;
   }
-  std::printf("gpsd ATT.heading %.2f deg, DDS HOST heading_true_deg %.2f deg (%zu ATT reports)\n",
-              atts.back()["heading"].get<double>(), a.heading_true_deg, atts.size());
+  std::printf("gpsd on %s: ATT.heading %.2f deg, DDS HOST heading_true_deg %.2f deg (%zu ATT reports)\n",
+              source.c_str(), atts.back()["heading"].get<double>(), a.heading_true_deg, atts.size());
+}
+
+TEST_F(CompassdNmea, GpsdReportsTheHeadingFromUdp) {
+  const std::uint16_t nmea_port = free_port(SOCK_DGRAM);
+  expect_gpsd_heading(*this, "udp://127.0.0.1:" + std::to_string(nmea_port),
+                      "udp = \"127.0.0.1:" + std::to_string(nmea_port) + "\"\nrate_hz = 10\n", free_port(SOCK_STREAM));
+}
+
+// The pty link, as a program that reads a serial port opens it.
+TEST_F(CompassdNmea, GpsdReportsTheHeadingFromThePty) {
+  expect_gpsd_heading(*this, dir + "/run/nmea-n0", "pty = \"" + dir + "/run/nmea-{name}\"\nrate_hz = 10\n",
+                      free_port(SOCK_STREAM));
 }
 
 // Signal K's parser reads HDG (magnetic heading, variation, true heading) and ROT as DDS has them;
