@@ -57,11 +57,13 @@ std::optional<nmea::HeadingSample> NmeaSampler::sample(Clock::time_point now) {
 }
 
 struct NmeaOutput::Impl : std::enable_shared_from_this<Impl> {
-  Impl(asio::io_context& io, std::string name, NmeaConfig cfg) : timer(io), device(std::move(name)), config(std::move(cfg)) {
+  Impl(asio::io_context& io, std::string name, NmeaConfig cfg)
+      : timer(io), device(std::move(name)), config(std::move(cfg)) {
     for (const auto& n : config.sentences) {
       if (auto s = nmea::sentence_from_name(n)) wanted.push_back(*s);
     }
-    period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / config.rate_hz));
+    period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(1.0 / config.rate_hz));
   }
 
   void open(asio::io_context& io) {

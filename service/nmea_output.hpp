@@ -18,10 +18,10 @@
 namespace compass::service {
 
 struct NmeaOutputCounters {
-  std::uint64_t sets = 0;            // output instants with a fresh attitude
-  std::uint64_t no_attitude = 0;     // output instants without one (nothing sent)
-  std::uint64_t untrustworthy = 0;   // sets from an untrustworthy attitude
-  NmeaSinkCounters sinks;            // summed over the sinks
+  std::uint64_t sets = 0;           // output instants with a fresh attitude
+  std::uint64_t no_attitude = 0;    // output instants without one (nothing sent)
+  std::uint64_t untrustworthy = 0;  // sets from an untrustworthy attitude
+  NmeaSinkCounters sinks;           // summed over the sinks
 };
 
 // An attitude older than this (by the host's clock) is not sent: the device has gone quiet.

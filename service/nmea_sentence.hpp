@@ -33,11 +33,11 @@ std::string one_decimal(double value);
 // What one output instant knows. Headings in degrees clockwise from north, angles in degrees.
 struct HeadingSample {
   double heading_magnetic_deg = 0.0;
-  std::optional<double> declination_deg;   // east positive; known → HDG variation and HDT
-  double pitch_deg = 0.0;                  // bow up positive
-  double roll_deg = 0.0;                   // starboard down positive
+  std::optional<double> declination_deg;       // east positive; known → HDG variation and HDT
+  double pitch_deg = 0.0;                      // bow up positive
+  double roll_deg = 0.0;                       // starboard down positive
   std::optional<double> rate_of_turn_deg_min;  // clockwise (to starboard) positive; unknown → no ROT
-  bool trustworthy = true;                 // false: initialising, or heading without magnetometer for long
+  bool trustworthy = true;                     // false: initialising, or heading without magnetometer for long
 };
 
 // $--HDG,<heading magnetic>,,,<variation>,<E|W>  (deviation empty: the compass is calibrated;

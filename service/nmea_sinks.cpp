@@ -187,8 +187,7 @@ class TcpSink final : public NmeaSink, public std::enable_shared_from_this<TcpSi
     c->peer = ec ? "?" : peer.address().to_string() + ":" + std::to_string(peer.port());
     if (clients_.size() >= kNmeaMaxTcpClients) {
       ++counters_.tcp_refused;
-      spdlog::warn("nmea tcp {} ({}): client {} refused, {} clients already", text_, device_, c->peer,
-                   clients_.size());
+      spdlog::warn("nmea tcp {} ({}): client {} refused, {} clients already", text_, device_, c->peer, clients_.size());
       close(*c);
       return;
     }
@@ -208,8 +207,7 @@ class TcpSink final : public NmeaSink, public std::enable_shared_from_this<TcpSi
                               [self = shared_from_this(), c](const error_code& ec, std::size_t) {
                                 if (c->closed) return;
                                 if (ec) {
-                                  spdlog::info("nmea tcp {} ({}): client {} left", self->text_, self->device_,
-                                               c->peer);
+                                  spdlog::info("nmea tcp {} ({}): client {} left", self->text_, self->device_, c->peer);
                                   self->remove(c);
                                   return;
                                 }
@@ -318,13 +316,14 @@ class PtySink final : public NmeaSink, public std::enable_shared_from_this<PtySi
   void write() {
     if (out_.writing || out_.queue_.empty() || stopped_) return;
     out_.writing = true;
-    asio::async_write(master_, asio::buffer(out_.queue_.front()), [self = shared_from_this()](const error_code& ec, std::size_t) {
-      self->out_.writing = false;
-      if (ec || self->stopped_) return;
-      self->out_.queued_ -= self->out_.queue_.front().size();
-      self->out_.queue_.pop_front();
-      self->write();
-    });
+    asio::async_write(master_, asio::buffer(out_.queue_.front()),
+                      [self = shared_from_this()](const error_code& ec, std::size_t) {
+                        self->out_.writing = false;
+                        if (ec || self->stopped_) return;
+                        self->out_.queued_ -= self->out_.queue_.front().size();
+                        self->out_.queue_.pop_front();
+                        self->write();
+                      });
   }
 
   asio::posix::stream_descriptor master_;
@@ -341,7 +340,8 @@ std::shared_ptr<NmeaSink> make_udp_sink(asio::io_context& io, const std::vector<
   return std::make_shared<UdpSink>(io, to);
 }
 
-std::shared_ptr<NmeaSink> make_tcp_sink(asio::io_context& io, const NmeaEndpoint& listen, const std::string& device_name) {
+std::shared_ptr<NmeaSink> make_tcp_sink(asio::io_context& io, const NmeaEndpoint& listen,
+                                        const std::string& device_name) {
   auto sink = std::make_shared<TcpSink>(io, listen, device_name);
   sink->start();
   return sink;

@@ -15,13 +15,13 @@
 namespace compass::service {
 
 struct NmeaSinkCounters {
-  std::uint64_t sentences = 0;       // handed to this sink
-  std::uint64_t udp_datagrams = 0;   // sent
-  std::uint64_t udp_errors = 0;      // send failed
-  std::uint64_t tcp_accepted = 0;    // clients connected
-  std::uint64_t tcp_refused = 0;     // over the client limit
-  std::uint64_t tcp_dropped = 0;     // too slow: queue over its bound
-  std::uint64_t pty_dropped = 0;     // unread backlogs thrown away or sets not written (nobody reading)
+  std::uint64_t sentences = 0;      // handed to this sink
+  std::uint64_t udp_datagrams = 0;  // sent
+  std::uint64_t udp_errors = 0;     // send failed
+  std::uint64_t tcp_accepted = 0;   // clients connected
+  std::uint64_t tcp_refused = 0;    // over the client limit
+  std::uint64_t tcp_dropped = 0;    // too slow: queue over its bound
+  std::uint64_t pty_dropped = 0;    // unread backlogs thrown away or sets not written (nobody reading)
 };
 
 class NmeaSink {

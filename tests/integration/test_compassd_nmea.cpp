@@ -123,14 +123,21 @@ class CompassdNmea : public ::testing::Test {
   // compassd with one device on the simulator and the given [device.nmea] lines; declination known.
   void start_daemon(const std::string& nmea_lines) {
     const std::string config = dir + "/compassd.toml";
-    std::ofstream(config) << "[dds]\ndomain = " << domain << "\n\n[location]\ndeclination_deg = -4.3\n\n[[device]]\nname = \"n0\"\nport = \"tcp:127.0.0.1:"
-                          << sim_port << "\"\n\n[device.nmea]\n"
-                          << nmea_lines;
+    std::ofstream(config)
+        << "[dds]\ndomain = " << domain
+        << "\n\n[location]\ndeclination_deg = -4.3\n\n[[device]]\nname = \"n0\"\nport = \"tcp:127.0.0.1:" << sim_port
+        << "\"\n\n[device.nmea]\n"
+        << nmea_lines;
     daemon = std::make_unique<ChildProcess>(
         std::vector<std::string>{kBin + "/compassd", "--config", config, "--hostname", host}, dir + "/compassd.out",
         dir + "/compassd.err", std::map<std::string, std::string>{{"CYCLONEDDS_URI", kLoopback}});
     ASSERT_GT(daemon->pid(), 0);
-    ASSERT_TRUE(wait_until([&] { sub.poll(); return sub.host[id].size() > 50; }, 30s))
+    ASSERT_TRUE(wait_until(
+        [&] {
+          sub.poll();
+          return sub.host[id].size() > 50;
+        },
+        30s))
         << "DDS: " << sub.host[id].size() << " HOST and " << sub.device[id].size() << " DEVICE attitudes, "
         << sub.imus[id].size() << " IMU samples, status " << sub.status.count(id) << "\n"
         << read_file(dir + "/compassd.err") << read_file(dir + "/sim.err");
@@ -179,8 +186,14 @@ TEST_F(CompassdNmea, UdpSentencesCarryTheHostAttitude) {
   rx.poll();
   rx.datagrams.clear();
   std::map<std::string, int> seen;
-  ASSERT_TRUE(wait_until([&] { rx.poll(); return rx.datagrams.size() >= 80; }, 20s))
-      << rx.datagrams.size() << " datagrams\n" << read_file(dir + "/compassd.err");
+  ASSERT_TRUE(wait_until(
+      [&] {
+        rx.poll();
+        return rx.datagrams.size() >= 80;
+      },
+      20s))
+      << rx.datagrams.size() << " datagrams\n"
+      << read_file(dir + "/compassd.err");
   const compass_msg_Attitude a = latest_host();
   for (const auto& d : rx.datagrams) {
     ASSERT_LE(d.size(), 82u) << d;
@@ -221,7 +234,8 @@ TEST_F(CompassdNmea, UdpSentencesCarryTheHostAttitude) {
   }
   EXPECT_LT(worst_rot, 10.0) << "a still compass turning at " << worst_rot << " deg/min";
   std::printf("%zu datagrams; HDG %s vs DDS %.2f deg; HDT %s vs DDS %.2f deg; largest |ROT| %.1f deg/min\n",
-              rx.datagrams.size(), hdg[1].c_str(), a.heading_magnetic_deg, hdt[1].c_str(), a.heading_true_deg, worst_rot);
+              rx.datagrams.size(), hdg[1].c_str(), a.heading_magnetic_deg, hdt[1].c_str(), a.heading_true_deg,
+              worst_rot);
 }
 
 // Its own gpsd on `source` (foreground, no waiting for clients, a control socket in our scratch
@@ -237,7 +251,8 @@ void expect_gpsd_heading(CompassdNmea& t, const std::string& source, const std::
     gpsd = std::make_unique<ChildProcess>(
         std::vector<std::string>{GPSD_EXECUTABLE, "-N", "-n", "-b", "-S", std::to_string(gpsd_port), "-F",
                                  dir + "/gpsd.sock", source},
-        dir + "/gpsd.out", dir + "/gpsd.err", std::map<std::string, std::string>{{"LISTEN_FDS", ""}, {"LISTEN_PID", ""}});
+        dir + "/gpsd.out", dir + "/gpsd.err",
+        std::map<std::string, std::string>{{"LISTEN_FDS", ""}, {"LISTEN_PID", ""}});
   };
   // A UDP source must be bound before compassd sends; a pty must exist before gpsd opens it.
   const bool udp = source.rfind("udp://", 0) == 0;
@@ -261,7 +276,8 @@ void expect_gpsd_heading(CompassdNmea& t, const std::string& source, const std::
         return atts.size() >= 5;
       },
       30s))
-      << "gpspipe:\n" << read_file(dir + "/gpspipe.out") << read_file(dir + "/gpspipe.err") << "\ngpsd:\n"
+      << "gpspipe:\n"
+      << read_file(dir + "/gpspipe.out") << read_file(dir + "/gpspipe.err") << "\ngpsd:\n"
       << read_file(dir + "/gpsd.err");
   const compass_msg_Attitude a = t.latest_host();
   ASSERT_TRUE(std::isfinite(a.heading_true_deg));
@@ -295,17 +311,24 @@ TEST_F(CompassdNmea, SignalKReadsTheSentences) {
   const std::uint16_t port = free_port(SOCK_DGRAM);
   UdpReceiver rx(port);
   ASSERT_TRUE(rx.ok());
-  ASSERT_NO_FATAL_FAILURE(start_daemon("udp = [\"127.0.0.1:" + std::to_string(port) + "\"]\nrate_hz = 20\ntalker = \"HC\"\n"));
+  ASSERT_NO_FATAL_FAILURE(
+      start_daemon("udp = [\"127.0.0.1:" + std::to_string(port) + "\"]\nrate_hz = 20\ntalker = \"HC\"\n"));
   rx.poll();
   rx.datagrams.clear();
-  ASSERT_TRUE(wait_until([&] { rx.poll(); return rx.datagrams.size() >= 80; }, 20s)) << read_file(dir + "/compassd.err");
+  ASSERT_TRUE(wait_until(
+      [&] {
+        rx.poll();
+        return rx.datagrams.size() >= 80;
+      },
+      20s))
+      << read_file(dir + "/compassd.err");
   const compass_msg_Attitude a = latest_host();
   {
     std::ofstream out(dir + "/sentences.nmea");
     for (const auto& d : rx.datagrams) out << d.substr(0, d.size() - 2) << "\n";
   }
-  ChildProcess node({NODE_EXECUTABLE, SIGNALK_CHECK_JS, dir + "/sentences.nmea"}, dir + "/signalk.out", dir + "/signalk.err",
-                    {{"NODE_PATH", node_dir + "/node_modules"}});
+  ChildProcess node({NODE_EXECUTABLE, SIGNALK_CHECK_JS, dir + "/sentences.nmea"}, dir + "/signalk.out",
+                    dir + "/signalk.err", {{"NODE_PATH", node_dir + "/node_modules"}});
   const auto status = node.wait(60s);
   ASSERT_TRUE(status && WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << read_file(dir + "/signalk.err");
   std::istringstream in(read_file(dir + "/signalk.out"));
@@ -376,7 +399,8 @@ TEST_F(CompassdNmea, SlowTcpClientIsDroppedWithoutDelayingDds) {
   };
   std::size_t good_bytes = 0;
   const auto during = latencies_ms(8s, good_bytes);
-  ASSERT_TRUE(wait_until([&] { return read_file(dir + "/compassd.err").find("too slow, dropped") != std::string::npos; }, 20s))
+  ASSERT_TRUE(
+      wait_until([&] { return read_file(dir + "/compassd.err").find("too slow, dropped") != std::string::npos; }, 20s))
       << read_file(dir + "/compassd.err");
   // The slow client finds its connection closed once it reads what was sent before the drop.
   bool closed = false;
@@ -396,8 +420,10 @@ TEST_F(CompassdNmea, SlowTcpClientIsDroppedWithoutDelayingDds) {
 
   ASSERT_GT(during.size(), 400u) << "HOST attitudes in 8 s while a client stalled";
   const double p99 = during[during.size() * 99 / 100], worst = during.back();
-  std::printf("HOST attitude publishing latency with a stalled NMEA client: %zu samples, median %.1f ms, p99 %.1f ms, max %.1f ms\n",
-              during.size(), during[during.size() / 2], p99, worst);
+  std::printf(
+      "HOST attitude publishing latency with a stalled NMEA client: %zu samples, median %.1f ms, p99 %.1f ms, max %.1f "
+      "ms\n",
+      during.size(), during[during.size() / 2], p99, worst);
   // A loop held up by the stalled client would stop publishing altogether once the socket buffers
   // are full; the bound leaves room for a loaded machine's scheduling.
   EXPECT_LT(p99, 1000.0);

@@ -14,7 +14,9 @@ std::string all_errors(const ConfigResult& r) {
   return s;
 }
 
-bool has_error(const ConfigResult& r, const std::string& needle) { return all_errors(r).find(needle) != std::string::npos; }
+bool has_error(const ConfigResult& r, const std::string& needle) {
+  return all_errors(r).find(needle) != std::string::npos;
+}
 
 const char* kDevice = "[[device]]\nname = \"bow\"\nport = \"/dev/ttyUSB0\"\n";
 }  // namespace
@@ -170,7 +172,8 @@ port = "/dev/ttyUSB1"
 )");
   EXPECT_FALSE(r.config);
   ASSERT_EQ(r.errors.size(), 1u) << all_errors(r);
-  EXPECT_TRUE(has_error(r, "test.toml:3:7: device_defaults.nmea.udp: \"localhost:10110\" is not ADDRESS:PORT")) << all_errors(r);
+  EXPECT_TRUE(has_error(r, "test.toml:3:7: device_defaults.nmea.udp: \"localhost:10110\" is not ADDRESS:PORT"))
+      << all_errors(r);
 }
 
 TEST(NmeaConfig, ADefaultTcpListenerCannotServeTwoDevices) {

@@ -9,8 +9,8 @@
 #include <boost/asio/io_context.hpp>
 #include <cmath>
 #include <cstring>
-#include <functional>
 #include <filesystem>
+#include <functional>
 
 #include "service/nmea_output.hpp"
 
@@ -19,7 +19,8 @@ using namespace std::chrono_literals;
 using Clock = NmeaSampler::Clock;
 
 namespace {
-compass_msg_Attitude attitude(compass_msg_Source source, std::uint64_t t_us, double heading_deg, std::uint32_t flags = 0) {
+compass_msg_Attitude attitude(compass_msg_Source source, std::uint64_t t_us, double heading_deg,
+                              std::uint32_t flags = 0) {
   compass_msg_Attitude a{};
   a.source = source;
   a.device_time_us = t_us;
@@ -140,7 +141,13 @@ TEST(NmeaOutputPty, AReaderGetsTheSentencesUnchanged) {
   std::uint64_t t_us = 1'000'000;
   const auto feed = [&] { out->on_attitude(attitude(compass_msg_HOST, t_us += 20'000, 359.97)); };
   const auto t_start = std::chrono::steady_clock::now();
-  EXPECT_TRUE(run_until(io, [&] { feed(); return out->counters().sinks.pty_dropped > 5; }, 30s));
+  EXPECT_TRUE(run_until(
+      io,
+      [&] {
+        feed();
+        return out->counters().sinks.pty_dropped > 5;
+      },
+      30s));
   std::printf("pty with no reader: first sets dropped after %.1f s\n",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
 

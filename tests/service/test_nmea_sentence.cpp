@@ -24,7 +24,7 @@ TEST(NmeaSentence, PublishedSentencesOfOtherProducers) {
 
 TEST(NmeaSentence, Hdg) {
   EXPECT_EQ(hdg("HC", 123.4, 4.5), "$HCHDG,123.4,,,4.5,E*2C\r\n");
-  EXPECT_EQ(hdg("HC", 359.97, -3.2), "$HCHDG,0.0,,,3.2,W*3A\r\n");  // west is negative
+  EXPECT_EQ(hdg("HC", 359.97, -3.2), "$HCHDG,0.0,,,3.2,W*3A\r\n");     // west is negative
   EXPECT_EQ(hdg("HC", 45.0, std::nullopt), "$HCHDG,45.0,,,,*73\r\n");  // variation unknown: empty
   EXPECT_EQ(hdg("HE", 359.94, -0.01), "$HEHDG,359.9,,,0.0,E*29\r\n");
 }
