@@ -2,6 +2,8 @@
 # (configuration, links, clock model, capture, systemd), so it is unit-tested on its own.
 add_library(compass_service_base STATIC
   config.cpp
+  nmea_sentence.cpp
+  device_defaults.cpp
   clock_model.cpp
   systemd_notify.cpp
   tty_open.cpp
@@ -18,11 +20,11 @@ compass_warnings(compass_session)
 target_link_libraries(compass_session PUBLIC compass_service_base compass_protocol spdlog::spdlog)
 
 # The daemon: sessions + pipelines (mapping, host fusion, cross-check, publishing) + DDS commands.
-add_library(compass_daemon STATIC device_pipeline.cpp daemon.cpp simulation.cpp)
+add_library(compass_daemon STATIC device_pipeline.cpp daemon.cpp simulation.cpp nmea_output.cpp nmea_sinks.cpp)
 compass_warnings(compass_daemon)
 target_link_libraries(compass_daemon PUBLIC compass_session compass_bridge compass_fusion nlohmann_json::nlohmann_json)
 
 add_executable(compassd main.cpp)
 compass_warnings(compassd)
-target_link_libraries(compassd PRIVATE compass_daemon CLI11::CLI11)
+target_link_libraries(compassd PRIVATE compass_daemon CLI11::CLI11 compass_version)
 target_compile_definitions(compassd PRIVATE COMPASS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

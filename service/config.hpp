@@ -39,6 +39,26 @@ enum class PortKind { kTty, kTcp };
 // Whose attitude the ROS 2 Imu twin carries: the daemon's host fusion or the device's own estimate.
 enum class Ros2Source { kHost, kDevice };
 
+// A host:port as written and as parsed (a numeric IPv4 or IPv6 address; "[::1]:10110" for IPv6).
+struct NmeaEndpoint {
+  std::string text;  // as written
+  std::string address;
+  std::uint16_t port = 0;
+  bool operator==(const NmeaEndpoint&) const = default;
+};
+
+// NMEA 0183 heading output of one device ([device.nmea]); no output when `enabled` is false.
+struct NmeaConfig {
+  bool enabled = false;              // the table is present
+  std::vector<NmeaEndpoint> udp;     // one datagram per sentence to each
+  std::optional<NmeaEndpoint> tcp;   // listen here, stream to every client
+  std::string pty;                   // pty link path, "{name}" replaced by the device name; empty = none
+  double rate_hz = 10.0;             // Hz, sentences sets per second
+  std::string talker = "HC";         // two upper-case letters (HC: magnetic compass)
+  std::vector<std::string> sentences = {"HDG", "HDT", "XDR", "ROT"};
+  bool operator==(const NmeaConfig&) const = default;
+};
+
 struct DeviceConfig {
   std::string name;           // short name, unique in this file ("bow", "sim0")
   std::string device_id;      // LAN-unique id; default "<hostname>/<name>"
@@ -53,6 +73,7 @@ struct DeviceConfig {
   std::string ros2_namespace;  // empty = no ROS 2 twins for this device
   Ros2Source ros2_source = Ros2Source::kHost;  // "host" | "device": the Imu twin's orientation
   bool capture = false;        // write a capture file of the raw stream
+  NmeaConfig nmea;
 
   bool operator==(const DeviceConfig&) const = default;
 };
@@ -84,7 +105,11 @@ struct LoggingConfig {
 
 struct Config {
   std::string source_file;
-  std::vector<DeviceConfig> devices;
+  std::vector<DeviceConfig> devices;          // [[device]] with a port: opened at start
+  std::vector<DeviceConfig> waiting_devices;  // [[device]] without a port: settings for the device of
+                                              // that name when it appears (compassd --simulate)
+  std::string defaults_text;                  // the file's text when it has [device_defaults], for
+                                              // devices that appear at run time
   DdsConfig dds;
   LocationConfig location;
   CrossCheckConfig cross_check;
@@ -103,8 +128,18 @@ ConfigResult parse_config_text(const std::string& text, const std::string& sourc
                                const std::string& hostname);
 ConfigResult load_config_file(const std::string& path, const std::string& hostname);
 
+// The settings of a device that appears at run time as `name` on `port` (a simulated compass): the
+// waiting [[device]] of that name if there is one, else [device_defaults] with "{name}" expanded,
+// else the built-in defaults. nullopt with `errors` ("FILE:LINE:COL: KEY: problem") when the
+// defaults make no valid device of this name.
+std::optional<DeviceConfig> appearing_device(const Config& cfg, const std::string& name, const std::string& port,
+                                             const std::string& hostname, std::vector<std::string>& errors);
+
 // This machine's hostname (for default device ids).
 std::string local_hostname();
+
+// Splits "ADDRESS:PORT" with a numeric IPv4 or bracketed IPv6 address; false if it is not of that form.
+bool parse_nmea_endpoint(const std::string& text, NmeaEndpoint& out);
 
 // Splits "tcp:HOST:PORT"; false if it is not of that form.
 bool parse_tcp_port(const std::string& port, std::string& host, std::uint16_t& tcp_port);

@@ -223,6 +223,7 @@ void DevicePipeline::on_device_attitude(compass_msg_Attitude& s) {
   }
   publisher_.publish(s);
   ++counters_.published;
+  if (attitude_observer_) attitude_observer_(s);
 }
 
 void DevicePipeline::publish_host_attitude(const compass_msg_RawImu& imu, std::int64_t host_ns) {
@@ -257,6 +258,7 @@ void DevicePipeline::publish_host_attitude(const compass_msg_RawImu& imu, std::i
   }
   publisher_.publish(a);
   ++counters_.host_attitudes;
+  if (attitude_observer_) attitude_observer_(a);
 }
 
 void DevicePipeline::on_state(DeviceSession& session, LinkState from, LinkState to, const std::string& why) {
