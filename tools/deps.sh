@@ -9,8 +9,11 @@ packages=(
   clang libclang-rt-14-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
   iproute2 systemd socat help2man
-  gpsd gpsd-clients nodejs npm
+  gpsd gpsd-clients
 )
+# Node for the browser and NMEA parser tests: the machine's own where it has one (a NodeSource
+# node conflicts with Debian's npm package), Debian's otherwise.
+command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1 || packages+=(nodejs npm)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
