@@ -3,6 +3,7 @@
 #include "bridge/bridge_domain.hpp"
 #include "bridge/dds/reader.hpp"
 #include "bridge/dds/waitset.hpp"
+#include "bridge/device_filter.hpp"
 #include "bridge/qos_profiles.hpp"
 #include "bridge/sample_format.hpp"
 
@@ -22,9 +23,7 @@ const std::vector<std::string>& topic_choices() {
 }
 
 bool device_matches(const std::string& id, const std::string& wanted, const std::string& known_name) {
-  if (wanted.empty() || id == wanted || known_name == wanted) return true;
-  return id.size() > wanted.size() && id.compare(id.size() - wanted.size(), wanted.size(), wanted) == 0 &&
-         id[id.size() - wanted.size() - 1] == '/';
+  return bridge::device_matches(id, wanted, known_name);
 }
 
 namespace {
