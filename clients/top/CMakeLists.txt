@@ -1,6 +1,12 @@
 # compass-top: the fleet as a live terminal table (and plain/JSON snapshots for scripts).
-add_executable(compass-top main.cpp columns.cpp dds_feed.cpp fleet_model.cpp snapshot_output.cpp table_view.cpp
+# The model, the columns and the drawing are a library so tests can draw frames without a terminal.
+add_library(compass_top STATIC columns.cpp dds_feed.cpp fleet_model.cpp snapshot_output.cpp table_view.cpp
   terminal.cpp)
-target_link_libraries(compass-top PRIVATE compass_bridge CLI11::CLI11)
+target_include_directories(compass_top PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(compass_top PUBLIC compass_bridge)
+compass_warnings(compass_top)
+
+add_executable(compass-top main.cpp)
+target_link_libraries(compass-top PRIVATE compass_top CLI11::CLI11)
 target_compile_definitions(compass-top PRIVATE COMPASS_VERSION="${PROJECT_VERSION}")
 compass_warnings(compass-top)

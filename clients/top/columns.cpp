@@ -207,7 +207,9 @@ std::vector<Field> device_fields(const DeviceView& d) {
       {"device_name", text(d.has_info ? str(d.info.device_name) : ""), false},
       {"hostname", text(d.has_info ? str(d.info.hostname) : ""), false},
       {"port", text(s ? str(st.port) : ""), false},
-      {"firmware_version", text(s ? str(st.firmware_version) : ""), false},
+      {"firmware_version", text(s && st.firmware_version[0] ? str(st.firmware_version)
+                                                            : (d.has_info ? str(d.info.firmware_version) : "")),
+       false},
       {"last_error", text(s ? str(st.last_error) : ""), false},
       {"duplicate_device_id", flag(s && st.duplicate_device_id), false},
       {"commands_accepted", flag(s && st.commands_accepted), false},

@@ -1,0 +1,3 @@
+# compass-top: its frames, keys and snapshots without a terminal (unit), and the real program under
+# tmux against compassd --simulate (integration).
+compass_gtest(NAME test_top_view SOURCES test_top_view.cpp LIBS compass_top nlohmann_json::nlohmann_json LABELS unit)
