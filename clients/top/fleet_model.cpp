@@ -12,23 +12,19 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 }  // namespace
 
-void RateMeter::add(Clock::time_point t) {
-  if (!seen_) {
-    first_ = t;
-    seen_ = true;
-  }
-  arrivals_.push_back(t);
-  while (!arrivals_.empty() && arrivals_.front() <= t - kWindow) arrivals_.pop_front();
+void RateMeter::add(int64_t publisher_time_ns, Clock::time_point arrived) {
+  // A publisher clock stepped back (or another daemon took over the id): start again.
+  if (!times_ns_.empty() && publisher_time_ns < times_ns_.back()) times_ns_.clear();
+  times_ns_.push_back(publisher_time_ns);
+  const int64_t window_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(kWindow).count();
+  while (times_ns_.size() > 1 && times_ns_.front() <= publisher_time_ns - window_ns) times_ns_.pop_front();
+  last_arrival_ = arrived;
 }
 
 double RateMeter::rate_hz(Clock::time_point now) const {
-  if (!seen_) return 0.0;
-  size_t n = 0;
-  for (auto it = arrivals_.rbegin(); it != arrivals_.rend() && *it > now - kWindow; ++it) ++n;
-  if (first_ <= now - kWindow) return static_cast<double>(n) / seconds(kWindow);
-  // A young stream: arrivals over its life so far (the first one opens the interval).
-  const double life = seconds(now - first_);
-  return n >= 2 && life > 0.1 ? static_cast<double>(n - 1) / life : 0.0;
+  if (times_ns_.size() < 2 || now - last_arrival_ >= kWindow) return 0.0;
+  const double span_s = static_cast<double>(times_ns_.back() - times_ns_.front()) * 1e-9;
+  return span_s > 0 ? static_cast<double>(times_ns_.size() - 1) / span_s : 0.0;
 }
 
 void CounterRates::add(Clock::time_point t, const compass_msg_DeviceStatus& s) {
@@ -58,8 +54,8 @@ FleetModel::Device& FleetModel::device(const char* id) {
   return it->second;
 }
 
-void FleetModel::telemetry(Device& d, Stream s, Clock::time_point now) {
-  d.meters[static_cast<int>(s)].add(now);
+void FleetModel::telemetry(Device& d, Stream s, int64_t publisher_time_ns, Clock::time_point now) {
+  d.meters[static_cast<int>(s)].add(publisher_time_ns, now);
   d.last_sample_at = now;
   d.any_sample = true;
 }
@@ -93,7 +89,7 @@ void FleetModel::on_attitude_locked(const compass_msg_Attitude& s, Clock::time_p
   } else {
     d.device_attitude = s;
     d.has_device = true;
-    telemetry(d, Stream::kAttitude, now);
+    telemetry(d, Stream::kAttitude, s.host_receive_time_ns, now);
   }
 }
 
@@ -101,21 +97,21 @@ void FleetModel::on_environment_locked(const compass_msg_Environment& s, Clock::
   Device& d = device(s.device_id);
   d.view.environment = s;
   d.view.has_environment = true;
-  telemetry(d, Stream::kEnvironment, now);
+  telemetry(d, Stream::kEnvironment, s.host_receive_time_ns, now);
 }
 
 void FleetModel::on_imu_locked(const compass_msg_RawImu& s, Clock::time_point now) {
   Device& d = device(s.device_id);
   d.view.imu = s;
   d.view.has_imu = true;
-  telemetry(d, Stream::kImu, now);
+  telemetry(d, Stream::kImu, s.host_receive_time_ns, now);
 }
 
 void FleetModel::on_mag_locked(const compass_msg_RawMag& s, Clock::time_point now) {
   Device& d = device(s.device_id);
   d.view.mag = s;
   d.view.has_mag = true;
-  telemetry(d, Stream::kMag, now);
+  telemetry(d, Stream::kMag, s.host_receive_time_ns, now);
 }
 
 void FleetModel::on_gone_locked(const std::string& device_id) {

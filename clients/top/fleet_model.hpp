@@ -18,17 +18,18 @@ namespace compass::top {
 
 using Clock = std::chrono::steady_clock;
 
-// Arrivals per second over the last kWindow (a stream seen for less than that: over its life).
+// Samples per second of one stream, from the publisher's receive times of the samples of the last
+// kWindow (exact spacing, whatever batching happens between the daemon and here). A stream that
+// brought nothing here for kWindow reads 0.
 class RateMeter {
  public:
   static constexpr std::chrono::seconds kWindow{2};
-  void add(Clock::time_point t);
+  void add(int64_t publisher_time_ns, Clock::time_point arrived);
   double rate_hz(Clock::time_point now) const;
 
  private:
-  std::deque<Clock::time_point> arrivals_;
-  Clock::time_point first_{};
-  bool seen_ = false;
+  std::deque<int64_t> times_ns_;
+  Clock::time_point last_arrival_{};
 };
 
 // Per-second rates of the DeviceStatus counters, from the statuses of the last kWindow.
@@ -104,7 +105,7 @@ class FleetModel {
     CounterRates counters;
   };
   Device& device(const char* id);
-  void telemetry(Device& d, Stream s, Clock::time_point now);
+  void telemetry(Device& d, Stream s, int64_t publisher_time_ns, Clock::time_point now);
 
   std::mutex mutex_;
   std::map<std::string, Device, std::less<>> devices_;

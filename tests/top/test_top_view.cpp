@@ -243,12 +243,15 @@ TEST(TopModel, RatesAgeStoppedAndGone) {
     auto lock = m.lock();
     compass_msg_RawImu imu{};
     set(imu.device_id, "h/sim0");
-    for (int i = 0; i < 600; ++i) m.on_imu_locked(imu, t0 + i * 5ms);  // 200 Hz for 3 s
+    for (int i = 0; i < 600; ++i) {  // 200 Hz for 3 s, arriving here in batches of 10
+      imu.host_receive_time_ns = 1'000'000'000 + i * 5'000'000LL;
+      m.on_imu_locked(imu, t0 + (i / 10) * 50ms);
+    }
   }
   auto v = m.snapshot(t0 + 3s);
   ASSERT_EQ(v.size(), 1u);
   EXPECT_NEAR(v[0].received_hz[static_cast<int>(Stream::kImu)], 200.0, 1.0);
-  EXPECT_NEAR(v[0].sample_age_s, 0.005, 1e-3);
+  EXPECT_NEAR(v[0].sample_age_s, 0.05, 1e-3);
   EXPECT_FALSE(v[0].stopped);
   EXPECT_FALSE(v[0].has_status);
   EXPECT_TRUE(std::isnan(v[0].crc_errors_per_s));
@@ -258,9 +261,12 @@ TEST(TopModel, RatesAgeStoppedAndGone) {
     auto lock = young.lock();
     compass_msg_RawImu imu{};
     set(imu.device_id, "h/sim1");
-    for (int i = 0; i < 100; ++i) young.on_imu_locked(imu, t0 + i * 5ms);
+    for (int i = 0; i < 100; ++i) {
+      imu.host_receive_time_ns = i * 5'000'000LL;
+      young.on_imu_locked(imu, t0 + i * 5ms);
+    }
   }
-  EXPECT_NEAR(young.snapshot(t0 + 500ms)[0].received_hz[static_cast<int>(Stream::kImu)], 200.0, 5.0);
+  EXPECT_NEAR(young.snapshot(t0 + 500ms)[0].received_hz[static_cast<int>(Stream::kImu)], 200.0, 1.0);
   // Nothing for 2.5 s: stopped, and the rate falls.
   v = m.snapshot(t0 + 5500ms);
   EXPECT_TRUE(v[0].stopped);
