@@ -151,70 +151,107 @@ std::string flag_names(uint32_t flags) {
   return s.empty() ? "-" : s;
 }
 
-// The detail pane of one device: the raw sensors, DeviceInfo and the whole status.
-std::vector<std::pair<std::string, std::string>> detail_lines(const DeviceView& d) {
-  std::vector<std::pair<std::string, std::string>> l;  // label, text
+// The detail pane of one device: DeviceInfo, the raw sensors and the whole status, as labelled
+// groups of items that render() flows into the terminal's width.
+struct PaneGroup {
+  std::string label;
+  std::vector<std::string> items;
+};
+
+std::vector<PaneGroup> detail_groups(const DeviceView& d) {
+  std::vector<PaneGroup> g;
   const auto& i = d.info;
   const auto& s = d.status;
   if (d.has_info) {
-    l.push_back({"info", "name " + printable(str(i.device_name)) + "  host " + printable(str(i.hostname)) +
-                             "  publisher " + printable(str(i.publisher)) + "  port " + printable(str(i.port))});
-    l.push_back({"firmware", printable(str(i.firmware_version)) + "  protocol " + u(i.protocol_major) + "." +
-                                 u(i.protocol_minor) + "  boot " + u(i.boot_count) + "  reset " + u(i.reset_cause) +
-                                 "  uid " + printable(str(i.unique_id_hex)) + "  baud " + u(i.uart_baud)});
-    l.push_back({"sensors", "imu " + hex(i.imu_chip_id) + " rev " + hex(i.imu_revision) + "  mag " + hex(i.mag_chip_id) +
-                                "  baro " + hex(i.baro_chip_id) + "  ranges " + fmt("%.0f", i.accel_range_m_s2) +
-                                " m/s2 " + fmt("%.1f", i.gyro_range_rad_s) + " rad/s " + fmt("%.0f", i.mag_range_ut) +
-                                " uT  estimator " + u(i.estimator_id) + "  calibration_id " + u(i.calibration_id)});
+    g.push_back({"info",
+                 {"name " + printable(str(i.device_name)), "host " + printable(str(i.hostname)),
+                  "publisher " + printable(str(i.publisher)), "firmware " + printable(str(i.firmware_version)),
+                  "protocol " + u(i.protocol_major) + "." + u(i.protocol_minor), "port " + printable(str(i.port)),
+                  "baud " + u(i.uart_baud), "boot " + u(i.boot_count), "reset " + u(i.reset_cause),
+                  "uid " + printable(str(i.unique_id_hex))}});
+    g.push_back({"sensors",
+                 {"imu " + hex(i.imu_chip_id) + " rev " + hex(i.imu_revision), "mag " + hex(i.mag_chip_id),
+                  "baro " + hex(i.baro_chip_id),
+                  "ranges " + fmt("%.0f", i.accel_range_m_s2) + " m/s2 " + fmt("%.1f", i.gyro_range_rad_s) + " rad/s " +
+                      fmt("%.0f", i.mag_range_ut) + " uT",
+                  "estimator " + u(i.estimator_id), "calibration_id " + u(i.calibration_id)}});
   } else {
-    l.push_back({"info", "no DeviceInfo yet"});
+    g.push_back({"info", {"no DeviceInfo yet"}});
   }
   if (d.has_imu) {
-    l.push_back({"accel", vec3(d.imu.accel_m_s2, "%8.3f") + " m/s2   gyro " + vec3(d.imu.gyro_rad_s, "%8.4f") +
-                              " rad/s   imu " + fmt("%.1f", d.imu.temperature_c) + " C  sat " +
-                              hex(d.imu.saturation_flags)});
+    g.push_back({"imu",
+                 {"accel " + vec3(d.imu.accel_m_s2, "%.3f") + " m/s2", "gyro " + vec3(d.imu.gyro_rad_s, "%.4f") + " rad/s",
+                  fmt("%.1f", d.imu.temperature_c) + " C", "saturation " + hex(d.imu.saturation_flags)}});
   } else {
-    l.push_back({"accel", "no raw_imu yet"});
+    g.push_back({"imu", {"no raw_imu yet"}});
   }
   if (d.has_mag) {
-    l.push_back({"mag", vec3(d.mag.field_measured_ut, "%7.2f") + " uT measured   " +
-                            vec3(d.mag.field_calibrated_ut, "%7.2f") +
-                            (d.mag.calibrated ? " uT calibrated" : " uT (no calibration)")});
+    g.push_back({"mag",
+                 {"measured " + vec3(d.mag.field_measured_ut, "%.2f") + " uT",
+                  d.mag.calibrated ? "calibrated " + vec3(d.mag.field_calibrated_ut, "%.2f") + " uT"
+                                   : std::string("no calibration in use")}});
   } else {
-    l.push_back({"mag", "no raw_mag yet"});
+    g.push_back({"mag", {"no raw_mag yet"}});
   }
   if (d.has_attitude) {
     const auto& a = d.attitude;
-    l.push_back({"attitude", std::string(bridge::enum_name(a.source)) + "  q " + fmt("%.4f", a.q_body_to_enu[0]) + " " +
-                                 fmt("%.4f", a.q_body_to_enu[1]) + " " + fmt("%.4f", a.q_body_to_enu[2]) + " " +
-                                 fmt("%.4f", a.q_body_to_enu[3]) + "  declination " + fmt("%.2f", a.declination_deg) +
-                                 "  " + flag_names(a.flags)});
-  }
-  if (d.has_status) {
-    l.push_back({"link", "frames " + u(s.frames_ok) + "  bytes " + u(s.bytes_received) + "  crc " + u(s.crc_errors) +
-                             "  cobs " + u(s.cobs_errors) + "  resyncs " + u(s.resyncs) + "  gaps " +
-                             u(s.sequence_gaps) + "  lost " + u(s.frames_lost) + "  unknown " + u(s.unknown_types) +
-                             "  bad_version " + u(s.bad_versions) + "  short " + u(s.short_frames) + "  reconnects " +
-                             u(s.reconnects)});
-    l.push_back({"device", "uptime " + fmt("%.0f", static_cast<double>(s.device_uptime_us) / 1e6) + " s  load " +
-                               fmt("%.0f", 100 * s.device_loop_load) + "%  health " + hex(s.sensor_health) +
-                               "  self_test " + hex(s.self_test) + "  i2c " + u(s.i2c_errors) + "  dropped " +
-                               u(s.dropped_samples) + "  tx_dropped " + u(s.device_tx_frames_dropped) +
-                               "  rx_rejected " + u(s.device_rx_frames_rejected) + "  drift " +
-                               fmt("%.1f", s.clock_drift_ppm) + " ppm"});
-    l.push_back({"state", std::string("calibration ") + bridge::enum_name(s.calibration_state) + "  in-run " +
-                              bridge::enum_name(s.in_run_calibration) + "  commands " +
-                              (s.commands_accepted ? "accepted" : "refused") + "  foreign_writers " +
-                              u(s.foreign_writers) + (s.duplicate_device_id ? "  DUPLICATE device_id" : "") +
-                              "  last_error " + (s.last_error[0] ? printable(str(s.last_error)) : "-")});
-  } else {
-    l.push_back({"link", "no DeviceStatus yet"});
+    g.push_back({"attitude",
+                 {bridge::enum_name(a.source),
+                  "q " + fmt("%.4f", a.q_body_to_enu[0]) + " " + fmt("%.4f", a.q_body_to_enu[1]) + " " +
+                      fmt("%.4f", a.q_body_to_enu[2]) + " " + fmt("%.4f", a.q_body_to_enu[3]),
+                  "declination " + fmt("%.2f", a.declination_deg), "flags " + flag_names(a.flags)}});
   }
   if (d.has_environment) {
-    l.push_back({"baro", fmt("%.1f", d.environment.pressure_pa) + " Pa  " + fmt("%.2f", d.environment.temperature_c) +
-                             " C  " + fmt("%.1f", d.environment.altitude_m) + " m"});
+    g.push_back({"baro",
+                 {fmt("%.1f", d.environment.pressure_pa) + " Pa", fmt("%.2f", d.environment.temperature_c) + " C",
+                  fmt("%.1f", d.environment.altitude_m) + " m"}});
   }
-  return l;
+  if (d.has_status) {
+    g.push_back({"link",
+                 {"frames " + u(s.frames_ok), "bytes " + u(s.bytes_received), "crc " + u(s.crc_errors),
+                  "cobs " + u(s.cobs_errors), "resyncs " + u(s.resyncs), "gaps " + u(s.sequence_gaps),
+                  "lost " + u(s.frames_lost), "unknown " + u(s.unknown_types), "bad_version " + u(s.bad_versions),
+                  "short " + u(s.short_frames), "reconnects " + u(s.reconnects),
+                  "drift " + fmt("%.1f", s.clock_drift_ppm) + " ppm"}});
+    g.push_back({"device",
+                 {"uptime " + fmt("%.0f", static_cast<double>(s.device_uptime_us) / 1e6) + " s",
+                  "load " + fmt("%.0f", 100 * s.device_loop_load) + "%", "health " + hex(s.sensor_health),
+                  "self_test " + hex(s.self_test), "i2c " + u(s.i2c_errors), "dropped " + u(s.dropped_samples),
+                  "tx_dropped " + u(s.device_tx_frames_dropped), "rx_rejected " + u(s.device_rx_frames_rejected)}});
+    std::vector<std::string> state = {std::string("calibration ") + bridge::enum_name(s.calibration_state),
+                                      std::string("in-run ") + bridge::enum_name(s.in_run_calibration),
+                                      s.commands_accepted ? "commands accepted" : "commands refused",
+                                      "foreign_writers " + u(s.foreign_writers)};
+    if (s.duplicate_device_id) state.push_back("DUPLICATE device_id");
+    state.push_back("last_error " + (s.last_error[0] ? printable(str(s.last_error)) : std::string("-")));
+    g.push_back({"state", state});
+  } else {
+    g.push_back({"link", {"no DeviceStatus yet"}});
+  }
+  return g;
+}
+
+// The groups flowed into lines of width: the label, then as many items as fit, two spaces apart.
+// An item wider than a line gets a line of its own (and is cut there).
+std::vector<std::pair<std::string, std::string>> flow(const std::vector<PaneGroup>& groups, int width) {
+  constexpr int kLabel = 10;
+  const int room = std::max(width - kLabel, 10);
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& grp : groups) {
+    std::string line;
+    bool first = true;
+    for (const auto& item : grp.items) {
+      if (!line.empty() && visible_width(line) + 2 + visible_width(item) > room) {
+        out.push_back({first ? grp.label : "", line});
+        first = false;
+        line.clear();
+      }
+      if (!line.empty()) line += "  ";
+      line += item;
+    }
+    if (!line.empty()) out.push_back({first ? grp.label : "", line});
+  }
+  return out;
 }
 
 }  // namespace
@@ -355,7 +392,13 @@ std::vector<std::string> render(const ViewState& st, const std::vector<DeviceVie
   const int sel = selected_index(st, rows);
   const bool detail = st.detail && sel >= 0;
   std::vector<std::pair<std::string, std::string>> pane;
-  if (detail) pane = detail_lines(rows[static_cast<size_t>(sel)]);
+  if (detail) {
+    pane = flow(detail_groups(rows[static_cast<size_t>(sel)]), width);
+    // The table keeps a few rows (title, header, keys and the pane's head line aside).
+    const int keep = std::min(static_cast<int>(rows.size()), 3);
+    const int room = std::max(height - 4 - keep, 0);
+    if (static_cast<int>(pane.size()) > room) pane.resize(static_cast<size_t>(room));
+  }
   const int reserved = 3 + (detail ? 1 + static_cast<int>(pane.size()) : 0);
   const int area = std::max(height - reserved, detail ? 1 : 0);
   const int first = sel >= area ? sel - area + 1 : 0;

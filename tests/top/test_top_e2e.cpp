@@ -336,7 +336,7 @@ TEST_F(TopE2E, FullScreenUnderTmux) {
   tmux.keys("top", "Enter");
   ASSERT_TRUE(wait_screen(tmux, "top", screen, [&](const auto& l) { return line_with(l, pane_head) > 3; }, 10s))
       << screen;
-  for (const char* label : {"info      name sim1", "firmware  ", "accel ", "mag ", "link      frames "})
+  for (const char* label : {"info      name sim1", " firmware ", "imu       accel ", " gyro ", "mag       measured ", "link      frames "})
     EXPECT_GE(line_with(lines_of(screen), label), 0) << label << "\n" << screen;
   EXPECT_NE(screen.find("m/s2"), std::string::npos) << screen;
   const std::string detail_80 = screen;
@@ -364,6 +364,29 @@ TEST_F(TopE2E, FullScreenUnderTmux) {
   ASSERT_TRUE(wait_screen(tmux, "plain", screen, both_rows, 30s)) << screen;
   const std::string plain = tmux.capture("plain", true);
   for (const char* sgr : {"\x1b[31m", "\x1b[32m", "\x1b[33m", "\x1b[1;31m"}) EXPECT_EQ(plain.find(sgr), std::string::npos) << plain;
+
+  // A device that stops streaming (its simulator frozen) is shown as such: STALE from compassd,
+  // the age of its last sample growing; and back when it resumes.
+  std::vector<pid_t> children;
+  for (const auto& task : fs::directory_iterator("/proc/" + std::to_string(daemon_->pid()) + "/task")) {
+    std::istringstream in(read_file(task.path().string() + "/children"));
+    for (pid_t p; in >> p;) children.push_back(p);
+  }
+  ASSERT_EQ(children.size(), 1u) << "compassd --simulate runs one compass-sim";
+  const pid_t sim = children[0];
+  ASSERT_EQ(kill(sim, SIGSTOP), 0);
+  struct Resume {
+    pid_t pid;
+    ~Resume() { kill(pid, SIGCONT); }
+  } resume{sim};
+  auto stale = [&](const std::vector<std::string>& l) {
+    const int a = line_with(l, id(0));
+    return a >= 0 && l[static_cast<size_t>(a)].find("STALE") != std::string::npos &&
+           l[static_cast<size_t>(a)].find(" 0.0s") == std::string::npos;
+  };
+  ASSERT_TRUE(wait_screen(tmux, "plain", screen, stale, 20s)) << screen;
+  ASSERT_EQ(kill(sim, SIGCONT), 0);
+  ASSERT_TRUE(wait_screen(tmux, "plain", screen, both_rows, 20s)) << screen;
 
   // q quits, exit status 0.
   tmux.keys("top", "q");

@@ -161,7 +161,8 @@ TEST(TopView, SortFilterSelectAndDetail) {
   std::string text;
   for (const auto& l : lines) text += l + "\n";
   EXPECT_NE(text.find(">hostb/sim1"), std::string::npos) << text;
-  EXPECT_NE(text.find("firmware  1.1.0+beef"), std::string::npos) << text;
+  EXPECT_NE(text.find("firmware 1.1.0+beef"), std::string::npos) << text;
+  for (const auto& l : lines) EXPECT_LE(visible_width(l), 80) << l;
   EXPECT_NE(text.find("9.806"), std::string::npos) << "raw accelerometer\n" << text;
   EXPECT_NE(text.find("no raw_mag yet"), std::string::npos) << text;
   EXPECT_EQ(lines.size(), 24u);
