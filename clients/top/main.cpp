@@ -131,7 +131,9 @@ int main(int argc, char** argv) {
   app.add_option("--timeout", o.timeout_s, "--once/--json: wait at most S seconds for every device's status")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  app.add_option("--refresh", o.refresh_s, "seconds between frames")->check(CLI::Range(0.05, 60.0))->capture_default_str();
+  app.add_option("--refresh", o.refresh_s, "seconds between frames")
+      ->check(CLI::Range(0.05, 60.0))
+      ->capture_default_str();
   app.add_flag("--version", version, "print the version and exit");
   try {
     app.parse(argc, argv);

@@ -179,9 +179,10 @@ std::vector<PaneGroup> detail_groups(const DeviceView& d) {
     g.push_back({"info", {"no DeviceInfo yet"}});
   }
   if (d.has_imu) {
-    g.push_back({"imu",
-                 {"accel " + vec3(d.imu.accel_m_s2, "%.3f") + " m/s2", "gyro " + vec3(d.imu.gyro_rad_s, "%.4f") + " rad/s",
-                  fmt("%.1f", d.imu.temperature_c) + " C", "saturation " + hex(d.imu.saturation_flags)}});
+    g.push_back(
+        {"imu",
+         {"accel " + vec3(d.imu.accel_m_s2, "%.3f") + " m/s2", "gyro " + vec3(d.imu.gyro_rad_s, "%.4f") + " rad/s",
+          fmt("%.1f", d.imu.temperature_c) + " C", "saturation " + hex(d.imu.saturation_flags)}});
   } else {
     g.push_back({"imu", {"no raw_imu yet"}});
   }
@@ -405,8 +406,7 @@ std::vector<std::string> render(const ViewState& st, const std::vector<DeviceVie
 
   if (rows.empty()) {
     Line l(width, colour);
-    l.add(st.device.empty() && st.filter.empty() ? " waiting for devices on the DDS domain..."
-                                                 : " no device matches");
+    l.add(st.device.empty() && st.filter.empty() ? " waiting for devices on the DDS domain..." : " no device matches");
     lines.push_back(l.finish());
   }
   for (int r = first; r < static_cast<int>(rows.size()) && r < first + area; ++r) {

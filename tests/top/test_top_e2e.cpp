@@ -112,7 +112,9 @@ class Tmux {
  public:
   explicit Tmux(const std::string& dir) : socket_(dir + "/tmux.sock") {}
   ~Tmux() { run("kill-server"); }
-  std::string run(const std::string& args) const { return shell("tmux -f /dev/null -S " + socket_ + " " + args + " 2>&1"); }
+  std::string run(const std::string& args) const {
+    return shell("tmux -f /dev/null -S " + socket_ + " " + args + " 2>&1");
+  }
   std::string capture(const std::string& session, bool escapes = false) const {
     return run("capture-pane -p " + std::string(escapes ? "-e " : "") + "-t " + target(session));
   }
@@ -193,8 +195,10 @@ TEST_F(TopE2E, OnceAndJsonAgreeWithWhatCompassdPublishes) {
   ChildProcess json({kBin + "/compass-top", "--json", "--domain", domain, "--timeout", "15"}, *dir_ + "/json.out",
                     *dir_ + "/json.err");
   const auto json_status = json.wait(30s);
-  ASSERT_TRUE(once_status && WIFEXITED(*once_status) && WEXITSTATUS(*once_status) == 0) << read_file(*dir_ + "/once.err");
-  ASSERT_TRUE(json_status && WIFEXITED(*json_status) && WEXITSTATUS(*json_status) == 0) << read_file(*dir_ + "/json.err");
+  ASSERT_TRUE(once_status && WIFEXITED(*once_status) && WEXITSTATUS(*once_status) == 0)
+      << read_file(*dir_ + "/once.err");
+  ASSERT_TRUE(json_status && WIFEXITED(*json_status) && WEXITSTATUS(*json_status) == 0)
+      << read_file(*dir_ + "/json.err");
   pub.poll();
 
   // --once: a header of names, one line per device, device_id first; no escape codes.
@@ -269,7 +273,9 @@ TEST_F(TopE2E, OnceAndJsonAgreeWithWhatCompassdPublishes) {
       [&] {
         const std::string p = read_file(*dir_ + "/plain.out");
         size_t n = 0;
-        for (auto pos = p.find(id(1) + " STREAMING"); pos != std::string::npos; pos = p.find(id(1) + " STREAMING", pos + 1)) ++n;
+        for (auto pos = p.find(id(1) + " STREAMING"); pos != std::string::npos;
+             pos = p.find(id(1) + " STREAMING", pos + 1))
+          ++n;
         return n >= 2;
       },
       20s))
@@ -315,7 +321,8 @@ TEST_F(TopE2E, FullScreenUnderTmux) {
 
   // Sort: r reverses (DEVICE descending): sim1 above sim0.
   tmux.keys("top", "r");
-  ASSERT_TRUE(wait_screen(tmux, "top", screen, [&](const auto& l) { return line_with(l, id(1)) == 2 && line_with(l, id(0)) == 3; }, 10s))
+  ASSERT_TRUE(wait_screen(
+      tmux, "top", screen, [&](const auto& l) { return line_with(l, id(1)) == 2 && line_with(l, id(0)) == 3; }, 10s))
       << screen;
   EXPECT_NE(lines_of(screen)[0].find("sort DEVICE desc"), std::string::npos) << screen;
   // > moves the sort to LINK; both are STREAMING, so device_id decides (ascending): sim0 on top
@@ -326,26 +333,34 @@ TEST_F(TopE2E, FullScreenUnderTmux) {
   pane_head += id(1);
   pane_head += "  esc closes";
   tmux.keys("top", "'>'");
-  ASSERT_TRUE(wait_screen(tmux, "top", screen, [&](const auto& l) { return l[0].find("sort LINK desc") != std::string::npos; }, 10s))
+  ASSERT_TRUE(wait_screen(
+      tmux, "top", screen, [&](const auto& l) { return l[0].find("sort LINK desc") != std::string::npos; }, 10s))
       << screen;
   EXPECT_EQ(line_with(lines_of(screen), selected0), 2) << screen;
 
   // Select: Down picks sim1; Enter opens its detail pane (DeviceInfo, raw sensors, status).
   tmux.keys("top", "Down");
-  ASSERT_TRUE(wait_screen(tmux, "top", screen, [&](const auto& l) { return line_with(l, selected1) == 3; }, 10s)) << screen;
-  tmux.keys("top", "Enter");
-  ASSERT_TRUE(wait_screen(tmux, "top", screen, [&](const auto& l) { return line_with(l, pane_head) > 3; }, 10s))
+  ASSERT_TRUE(wait_screen(
+      tmux, "top", screen, [&](const auto& l) { return line_with(l, selected1) == 3; }, 10s))
       << screen;
-  for (const char* label : {"info      name sim1", " firmware ", "imu       accel ", " gyro ", "mag       measured ", "link      frames "})
+  tmux.keys("top", "Enter");
+  ASSERT_TRUE(wait_screen(
+      tmux, "top", screen, [&](const auto& l) { return line_with(l, pane_head) > 3; }, 10s))
+      << screen;
+  for (const char* label :
+       {"info      name sim1", " firmware ", "imu       accel ", " gyro ", "mag       measured ", "link      frames "})
     EXPECT_GE(line_with(lines_of(screen), label), 0) << label << "\n" << screen;
   EXPECT_NE(screen.find("m/s2"), std::string::npos) << screen;
   const std::string detail_80 = screen;
   tmux.keys("top", "Escape");
-  ASSERT_TRUE(wait_screen(tmux, "top", screen, [&](const auto& l) { return line_with(l, "esc closes") < 0; }, 10s)) << screen;
+  ASSERT_TRUE(wait_screen(
+      tmux, "top", screen, [&](const auto& l) { return line_with(l, "esc closes") < 0; }, 10s))
+      << screen;
 
   // Filter: "/sim1" Enter leaves sim1 alone; "/" Escape clears it.
   tmux.keys("top", "/ s i m 1 Enter");
-  ASSERT_TRUE(wait_screen(tmux, "top", screen, [&](const auto& l) { return line_with(l, id(1)) >= 0 && line_with(l, id(0)) < 0; }, 10s))
+  ASSERT_TRUE(wait_screen(
+      tmux, "top", screen, [&](const auto& l) { return line_with(l, id(1)) >= 0 && line_with(l, id(0)) < 0; }, 10s))
       << screen;
   EXPECT_NE(lines_of(screen)[0].find("filter \"sim1\""), std::string::npos) << screen;
   tmux.keys("top", "/ Escape");
@@ -353,7 +368,8 @@ TEST_F(TopE2E, FullScreenUnderTmux) {
 
   // A wide terminal shows every column.
   tmux.run("resize-window -t " + Tmux::target("top") + " -x 200 -y 40");
-  ASSERT_TRUE(wait_screen(tmux, "top", screen, [&](const auto& l) { return l.size() > 1 && l[1].find("ALT m") != std::string::npos; }, 10s))
+  ASSERT_TRUE(wait_screen(
+      tmux, "top", screen, [&](const auto& l) { return l.size() > 1 && l[1].find("ALT m") != std::string::npos; }, 10s))
       << screen;
   for (const char* h : {"CAL", "RX HZ", "CFG HZ", "LOAD", "CRC/s", "GAP/s", "LOSS/s", "TEMP C", "hPa"})
     EXPECT_NE(lines_of(screen)[1].find(h), std::string::npos) << h << "\n" << screen;
@@ -363,7 +379,8 @@ TEST_F(TopE2E, FullScreenUnderTmux) {
   tmux.run("new-session -d -s plain -x 80 -y 24 '" + top_command("NO_COLOR=1") + "'");
   ASSERT_TRUE(wait_screen(tmux, "plain", screen, both_rows, 30s)) << screen;
   const std::string plain = tmux.capture("plain", true);
-  for (const char* sgr : {"\x1b[31m", "\x1b[32m", "\x1b[33m", "\x1b[1;31m"}) EXPECT_EQ(plain.find(sgr), std::string::npos) << plain;
+  for (const char* sgr : {"\x1b[31m", "\x1b[32m", "\x1b[33m", "\x1b[1;31m"})
+    EXPECT_EQ(plain.find(sgr), std::string::npos) << plain;
 
   // A device that stops streaming (its simulator frozen) is shown as such: STALE from compassd,
   // the age of its last sample growing; and back when it resumes.
@@ -396,7 +413,9 @@ TEST_F(TopE2E, FullScreenUnderTmux) {
   // The devices go with their daemon.
   daemon_->signal(SIGTERM);
   ASSERT_TRUE(daemon_->wait(20s).has_value());
-  ASSERT_TRUE(wait_screen(tmux, "plain", screen, [&](const auto& l) { return line_with(l, *host_) < 0; }, 15s)) << screen;
+  ASSERT_TRUE(wait_screen(
+      tmux, "plain", screen, [&](const auto& l) { return line_with(l, *host_) < 0; }, 15s))
+      << screen;
   EXPECT_GE(line_with(lines_of(screen), "waiting for devices"), 0) << screen;
   tmux.keys("plain", "q");
 }
