@@ -266,6 +266,23 @@ TEST_F(TopE2E, OnceAndJsonAgreeWithWhatCompassdPublishes) {
     EXPECT_TRUE(o["heading_magnetic_deg"].is_number()) << o.dump();
   }
 
+  // --device by name selects; a device that is not there: the header alone, exit 1.
+  ChildProcess one({kBin + "/compass-top", "--once", "--domain", domain, "--device", "sim1"}, *dir_ + "/one.out",
+                   *dir_ + "/one.err");
+  const auto one_status = one.wait(30s);
+  ASSERT_TRUE(one_status && WIFEXITED(*one_status) && WEXITSTATUS(*one_status) == 0) << read_file(*dir_ + "/one.err");
+  const auto one_table = tokens(read_file(*dir_ + "/one.out"));
+  ASSERT_EQ(one_table.size(), 2u) << read_file(*dir_ + "/one.out");
+  EXPECT_EQ(one_table[1][0], id(1));
+  ChildProcess none({kBin + "/compass-top", "--once", "--domain", domain, "--device", "nosuch", "--timeout", "1"},
+                    *dir_ + "/none.out", *dir_ + "/none.err");
+  const auto none_status = none.wait(30s);
+  ASSERT_TRUE(none_status && WIFEXITED(*none_status));
+  EXPECT_EQ(WEXITSTATUS(*none_status), 1);
+  const auto none_table = tokens(read_file(*dir_ + "/none.out"));
+  ASSERT_EQ(none_table.size(), 1u);
+  EXPECT_EQ(none_table[0], header);
+
   // Without a terminal and without --once: plain snapshots, no escape codes, until SIGTERM.
   ChildProcess plain({kBin + "/compass-top", "--domain", domain, "--refresh", "0.3"}, *dir_ + "/plain.out",
                      *dir_ + "/plain.err");
