@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -38,8 +39,9 @@ struct Options {
   double refresh_s = 0.25;
 };
 
-// Waits until every device found has a status (and a moment more, so the rates have something
-// to measure and late daemons are matched), at most the time out. Then prints one snapshot.
+// Waits until every device found has a status and its counters can be given as rates (two
+// statuses half a second apart at least), and a moment more, so the stream rates have something to
+// measure and late daemons are matched; at most the time out. Then prints one snapshot.
 int run_once(const Options& o, compass::top::FleetModel& model) {
   using namespace std::chrono;
   constexpr auto kSettle = milliseconds(1000);
@@ -53,8 +55,10 @@ int run_once(const Options& o, compass::top::FleetModel& model) {
   for (;;) {
     const auto now = Clock::now();
     rows = compass::top::visible_rows(view, model.snapshot(now));
-    const bool complete =
-        !rows.empty() && std::all_of(rows.begin(), rows.end(), [](const auto& d) { return d.has_status; });
+    // Complete: every device has a status, and two of them far enough apart for the counter rates.
+    const bool complete = !rows.empty() && std::all_of(rows.begin(), rows.end(), [](const auto& d) {
+      return d.has_status && std::isfinite(d.crc_errors_per_s);
+    });
     if (complete && !was_complete) complete_since = now;
     was_complete = complete;
     if ((complete && now - complete_since >= kSettle) || now >= deadline || g_stop.load()) break;
