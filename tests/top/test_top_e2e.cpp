@@ -147,8 +147,10 @@ class TopE2E : public ::testing::Test {
   static void SetUpTestSuite() {
     setenv("CYCLONEDDS_URI", kLoopback.c_str(), 1);
     dir_ = new std::string(scratch_dir("compass-top-e2e"));
-    // A domain and device ids of this process's own: other work trees may run tests at the same time.
-    domain_ = static_cast<dds_domainid_t>(1 + getpid() % 200);
+    // A domain and device ids of this process's own: other work trees may run tests at the same
+    // time. The bridge tests take domains 1..200 (tests/bridge/loopback_env.hpp); rows of their
+    // devices would shift the screen's lines, so this test keeps to 201..232.
+    domain_ = static_cast<dds_domainid_t>(201 + getpid() % 32);
     host_ = new std::string("top" + std::to_string(getpid()));
     const std::string config = *dir_ + "/compassd.toml";
     std::ofstream(config) << "[dds]\ndomain = " << domain_ << "\n";
