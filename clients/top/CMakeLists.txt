@@ -10,3 +10,6 @@ add_executable(compass-top main.cpp)
 target_link_libraries(compass-top PRIVATE compass_top CLI11::CLI11)
 target_compile_definitions(compass-top PRIVATE COMPASS_VERSION="${PROJECT_VERSION}")
 compass_warnings(compass-top)
+
+include(GNUInstallDirs)
+install(FILES compass-top.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
