@@ -281,3 +281,24 @@ TEST(TopModel, RatesAgeStoppedAndGone) {
 
 }  // namespace
 }  // namespace compass::top
+
+namespace compass::top {
+namespace {
+
+// A device_id is outside input: escape sequences in it must not reach the terminal.
+TEST(TopView, EscapesInADeviceIdAreNotPassedOn) {
+  FleetModel m;
+  const auto rows = visible_rows(ViewState{}, fleet(m, Clock::now(), "evil\x1b[2J\x1b]0;title\x07/sim9"));
+  for (bool colour : {false, true}) {
+    for (const auto& l : render(ViewState{}, rows, 120, 24, FrameStyle{colour, "t"})) {
+      EXPECT_EQ(l.find("\x1b[2J"), std::string::npos) << l;
+      EXPECT_EQ(l.find("\x1b]"), std::string::npos) << l;
+      EXPECT_EQ(l.find('\x07'), std::string::npos) << l;
+    }
+  }
+  EXPECT_EQ(snapshot_text(rows).find('\x1b'), std::string::npos);
+  EXPECT_NE(snapshot_text(rows).find("evil?[2J?]0;title?/sim9"), std::string::npos) << snapshot_text(rows);
+}
+
+}  // namespace
+}  // namespace compass::top
