@@ -1,0 +1,205 @@
+#include "clients/web/fleet.hpp"
+
+#include "bridge/qos_profiles.hpp"
+
+#include <spdlog/spdlog.h>
+
+namespace compass::web {
+
+namespace qp = bridge::qos_profiles;
+
+namespace {
+// Series stream slots in DeviceView::series_last_us.
+enum Stream { kAttitudeDevice, kAttitudeHost, kImu, kMag, kEnv };
+
+// The telemetry readers hold more than the writers' keep-last 8: the loop drains them at its
+// own pace, and a burst between two drains must not be lost for the charts.
+dds::Qos telemetry_reader() {
+  dds::Qos q = qp::telemetry_reader();
+  q.keep_last(64);
+  return q;
+}
+}  // namespace
+
+Fleet::Fleet(bridge::BridgeDomain& domain, boost::asio::io_context& io, FleetSettings settings)
+    : domain_(domain),
+      settings_(settings),
+      attitude_(domain.participant(), domain.attitude(), telemetry_reader()),
+      imu_(domain.participant(), domain.raw_imu(), telemetry_reader()),
+      mag_(domain.participant(), domain.raw_mag(), telemetry_reader()),
+      env_(domain.participant(), domain.environment(), telemetry_reader()),
+      status_(domain.participant(), domain.device_status(), qp::state_reader()),
+      info_(domain.participant(), domain.device_info(), qp::state_reader()),
+      calibration_(domain.participant(), domain.calibration(), qp::state_reader()) {
+  auto ex = io.get_executor();
+  auto listen = [&](dds_entity_t reader, void (Fleet::*drain)()) {
+    listeners_.push_back(std::make_unique<dds::AsioReaderListener>(reader, ex, [this, drain] { (this->*drain)(); }));
+  };
+  listen(attitude_.handle(), &Fleet::drain_attitude);
+  listen(imu_.handle(), &Fleet::drain_imu);
+  listen(mag_.handle(), &Fleet::drain_mag);
+  listen(env_.handle(), &Fleet::drain_env);
+  listen(status_.handle(), &Fleet::drain_status);
+  listen(info_.handle(), &Fleet::drain_info);
+  listen(calibration_.handle(), &Fleet::drain_calibration);
+  // Samples that arrived before the listeners were set raise no new notification: take them now.
+  boost::asio::post(ex, [this] {
+    drain_status();
+    drain_info();
+    drain_calibration();
+    drain_attitude();
+    drain_imu();
+    drain_mag();
+    drain_env();
+  });
+}
+
+Fleet::~Fleet() { listeners_.clear(); }
+
+const DeviceView* Fleet::find(const std::string& id) const {
+  const auto it = devices_.find(id);
+  return it == devices_.end() ? nullptr : &it->second;
+}
+
+DeviceView& Fleet::view(const char* id) {
+  auto [it, added] = devices_.try_emplace(id);
+  if (added) {
+    it->second.device_id = id;
+    it->second.first_seen = std::chrono::steady_clock::now();
+    spdlog::info("device {} appeared", it->second.device_id);
+  }
+  return it->second;
+}
+
+bool Fleet::due(DeviceView& v, int stream, uint64_t device_time_us) {
+  if (!watched_.count(v.device_id)) return false;
+  const auto period_us = static_cast<uint64_t>(1e6 / settings_.series_rate_hz);
+  uint64_t& last = v.series_last_us[stream];
+  // A device time that went backwards is a reboot: start over.
+  if (last != 0 && device_time_us >= last && device_time_us - last < period_us) return false;
+  last = device_time_us;
+  return true;
+}
+
+void Fleet::drain_attitude() {
+  const auto now = std::chrono::steady_clock::now();
+  attitude_.take_each([&](const compass_msg_Attitude& s, const dds_sample_info_t& info) {
+    if (!info.valid_data) return;
+    DeviceView& v = view(s.device_id);
+    (s.source == compass_msg_HOST ? v.host : v.device) = s;
+    v.last_sample = now;
+    v.has_sample = true;
+    if (due(v, s.source == compass_msg_HOST ? kAttitudeHost : kAttitudeDevice, s.device_time_us))
+      v.series.attitude.push_back(s);
+  });
+}
+
+void Fleet::drain_imu() {
+  const auto now = std::chrono::steady_clock::now();
+  imu_.take_each([&](const compass_msg_RawImu& s, const dds_sample_info_t& info) {
+    if (!info.valid_data) return;
+    DeviceView& v = view(s.device_id);
+    v.imu = s;
+    v.last_sample = now;
+    v.has_sample = true;
+    if (due(v, kImu, s.device_time_us)) v.series.imu.push_back(s);
+  });
+}
+
+void Fleet::drain_mag() {
+  const auto now = std::chrono::steady_clock::now();
+  mag_.take_each([&](const compass_msg_RawMag& s, const dds_sample_info_t& info) {
+    if (!info.valid_data) return;
+    DeviceView& v = view(s.device_id);
+    v.mag = s;
+    v.last_sample = now;
+    v.has_sample = true;
+    if (due(v, kMag, s.device_time_us)) v.series.mag.push_back(s);
+  });
+}
+
+void Fleet::drain_env() {
+  const auto now = std::chrono::steady_clock::now();
+  env_.take_each([&](const compass_msg_Environment& s, const dds_sample_info_t& info) {
+    if (!info.valid_data) return;
+    DeviceView& v = view(s.device_id);
+    v.env = s;
+    v.last_sample = now;
+    v.has_sample = true;
+    if (due(v, kEnv, s.device_time_us)) v.series.env.push_back(s);
+  });
+}
+
+void Fleet::drain_status() {
+  std::vector<std::string> went;
+  status_.take_each([&](const compass_msg_DeviceStatus& s, const dds_sample_info_t& info) {
+    if (info.valid_data) {
+      DeviceView& v = view(s.device_id);
+      v.status = s;
+      ++v.state_version;
+    }
+    // Disposed (the daemon removed the device or stopped cleanly) or no writer left (it died):
+    // the device is gone. A valid sample can carry that state too when it was still unread.
+    if (info.instance_state != DDS_IST_ALIVE) went.emplace_back(s.device_id);
+  });
+  for (const auto& id : went) remove(id);
+}
+
+void Fleet::drain_info() {
+  info_.take_each([&](const compass_msg_DeviceInfo& s, const dds_sample_info_t& info) {
+    if (!info.valid_data) return;
+    DeviceView& v = view(s.device_id);
+    v.info = s;
+    ++v.state_version;
+  });
+}
+
+void Fleet::drain_calibration() {
+  calibration_.take_each([&](const compass_msg_Calibration& s, const dds_sample_info_t& info) {
+    if (!info.valid_data) return;
+    DeviceView& v = view(s.device_id);
+    v.calibration = s;
+    ++v.state_version;
+  });
+}
+
+void Fleet::remove(const std::string& id) {
+  if (devices_.erase(id) == 0) return;
+  spdlog::info("device {} went away", id);
+  gone_.push_back(id);
+}
+
+void Fleet::expire(SteadyTime now) {
+  std::vector<std::string> old;
+  for (const auto& [id, v] : devices_) {
+    const SteadyTime last = v.has_sample ? v.last_sample : v.first_seen;
+    if (!v.status && now - last > settings_.forget_after) old.push_back(id);
+  }
+  for (const auto& id : old) remove(id);
+}
+
+void Fleet::watch(const std::string& id) { ++watched_[id]; }
+
+void Fleet::unwatch(const std::string& id) {
+  const auto it = watched_.find(id);
+  if (it != watched_.end() && --it->second <= 0) watched_.erase(it);
+}
+
+std::map<std::string, SeriesBuffer> Fleet::take_series() {
+  std::map<std::string, SeriesBuffer> out;
+  for (const auto& [id, count] : watched_) {
+    const auto it = devices_.find(id);
+    if (it == devices_.end() || it->second.series.empty()) continue;
+    out[id] = std::move(it->second.series);
+    it->second.series = {};
+  }
+  return out;
+}
+
+std::vector<std::string> Fleet::take_gone() {
+  std::vector<std::string> out;
+  out.swap(gone_);
+  return out;
+}
+
+}  // namespace compass::web
