@@ -27,6 +27,7 @@ namespace {
 constexpr std::size_t kHeaderLimit = 8 * 1024;
 constexpr std::size_t kBodyLimit = 16 * 1024;
 constexpr std::size_t kWsMessageLimit = 16 * 1024;
+constexpr int kWsSendBuffer = 256 * 1024;
 // The page's Content-Security-Policy: nothing from any other origin, no inline script.
 constexpr const char* kCsp = "default-src 'self'; img-src 'self' data: blob:; connect-src 'self'; frame-ancestors 'none'";
 
@@ -101,6 +102,10 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   }
 
   void run(http::request<http::string_body> req) {
+    // A small kernel buffer: a stalled browser fills the bounded queue (and is dropped) within
+    // seconds instead of hiding megabytes of old state in the socket.
+    boost::system::error_code ec;
+    beast::get_lowest_layer(ws_).socket().set_option(asio::socket_base::send_buffer_size(kWsSendBuffer), ec);
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
     ws_.read_message_max(kWsMessageLimit);
     ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {

@@ -22,7 +22,11 @@ class StripChart {
     this.data = [];
     this.canvas = el('canvas', { 'data-chart': key, 'data-points': '0' });
     const legend = el('div', { class: 'legend' });
-    names.forEach((n, i) => legend.append(el('span', { class: 'swatch', style: 'background:' + colours[i] }), el('span', { text: n })));
+    names.forEach((n, i) => {
+      const swatch = el('span', { class: 'swatch' });
+      swatch.style.background = colours[i];  // CSSOM: the page's CSP allows no inline style attribute
+      legend.append(swatch, el('span', { text: n }));
+    });
     this.valueLine = el('span', { class: 'chart-now muted' });
     this.node = el('section', { class: 'chart' }, el('h3', {}, el('span', { text: title + ' ' }), el('span', { class: 'muted', text: unit }), this.valueLine), legend, this.canvas);
   }
@@ -65,17 +69,20 @@ class StripChart {
     ctx.lineWidth = 1;
     ctx.textAlign = 'right';
     ctx.textBaseline = 'middle';
+    // Enough decimals that neighbouring grid labels differ.
+    const decimals = Math.max(0, Math.min(6, Math.ceil(-Math.log10((hi - lo) / 4)) + 1));
     for (let k = 0; k <= 4; k++) {
       const v = lo + (hi - lo) * k / 4, yy = y(v);
       ctx.beginPath(); ctx.moveTo(left, yy); ctx.lineTo(w - right, yy); ctx.stroke();
-      ctx.fillText(Math.abs(hi - lo) >= 20 ? v.toFixed(0) : Math.abs(hi - lo) >= 2 ? v.toFixed(1) : v.toPrecision(3), left - 4, yy);
+      ctx.fillText(v.toFixed(decimals), left - 4, yy);
     }
     ctx.textAlign = 'center';
     ctx.textBaseline = 'top';
     for (let s = 0; s <= 60; s += 10) {
       const xx = x(start + s * 1000);
       ctx.beginPath(); ctx.moveTo(xx, top); ctx.lineTo(xx, h - bottom); ctx.stroke();
-      ctx.fillText(s === 60 ? 'now' : '-' + (60 - s) + ' s', xx, h - bottom + 3);
+      ctx.textAlign = s === 60 ? 'right' : 'center';
+      ctx.fillText(s === 60 ? 'now' : '-' + (60 - s) + ' s', s === 60 ? xx + right : xx, h - bottom + 3);
     }
     for (let i = 1; i <= this.names.length; i++) {
       ctx.strokeStyle = this.colours[i - 1];
