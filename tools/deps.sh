@@ -9,6 +9,7 @@ packages=(
   clang libclang-rt-14-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
   iproute2 systemd socat
+  chromium  # compass-web's browser tests (Playwright drives it; no browser download)
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -19,4 +20,12 @@ if ((${#missing[@]})); then
   sudo=""; [ "$(id -u)" -ne 0 ] && sudo="sudo"
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+# Node for the compass-web browser tests: the machine's own when it has one (a NodeSource node
+# conflicts with Debian's npm package), else Debian's. playwright-core needs Node >= 20.
+if ! command -v node >/dev/null; then
+  echo "deps: installing nodejs npm"
+  sudo=""; [ "$(id -u)" -ne 0 ] && sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends nodejs npm
 fi

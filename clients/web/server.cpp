@@ -310,6 +310,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     const std::string path = target.substr(0, q);
 
     if (websocket::is_upgrade(req)) {
+      req.keep_alive(false);  // a refused upgrade ends the connection
       if (path != "/ws") return respond(req, http::status::not_found, "text/plain; charset=utf-8", "not found\n");
       // Browsers send the page's origin; it must be this server as the browser reached it.
       const std::string origin(req[http::field::origin]);

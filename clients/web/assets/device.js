@@ -18,7 +18,8 @@ class StripChart {
     this.key = key;
     this.names = names;
     this.colours = colours;
-    this.wrap = opts.wrap || false;  // angle 0..360: no line across the wrap
+    this.wrap = opts.wrap || false;  // heading 0..360: a fixed scale
+    this.jump = opts.jump || Infinity;  // a step larger than this is a wrap (angles): no line across it
     this.data = [];
     this.canvas = el('canvas', { 'data-chart': key, 'data-points': '0' });
     const legend = el('div', { class: 'legend' });
@@ -48,7 +49,7 @@ class StripChart {
     this.canvas.dataset.points = String(this.data.length);
     const { ctx, w, h } = fitCanvas(this.canvas);
     ctx.clearRect(0, 0, w, h);
-    const left = 52, right = 8, top = 6, bottom = 18;
+    const right = 8, top = 6, bottom = 18;
     let lo = Infinity, hi = -Infinity;
     for (const row of this.data) for (let i = 1; i < row.length; i++) {
       const v = row[i];
@@ -61,20 +62,22 @@ class StripChart {
     if (hi - lo < 1e-6) { lo -= 0.5; hi += 0.5; }
     const pad = this.wrap ? 0 : (hi - lo) * 0.08;
     lo -= pad; hi += pad;
+    // Enough decimals that neighbouring grid labels differ; the plot starts right of the widest.
+    const decimals = Math.max(0, Math.min(6, Math.ceil(-Math.log10((hi - lo) / 4))));
+    const label = (v) => (Math.abs(v) < 0.5 * 10 ** -decimals ? 0 : v).toFixed(decimals);
+    ctx.font = '11px system-ui, sans-serif';
+    const left = 8 + Math.max(ctx.measureText(label(lo)).width, ctx.measureText(label(hi)).width);
     const x = (t) => left + (t - start) / WINDOW_MS * (w - left - right);
     const y = (v) => top + (hi - v) / (hi - lo) * (h - top - bottom);
-    ctx.font = '11px system-ui, sans-serif';
     ctx.fillStyle = '#8ea2b8';
     ctx.strokeStyle = '#2a3948';
     ctx.lineWidth = 1;
     ctx.textAlign = 'right';
     ctx.textBaseline = 'middle';
-    // Enough decimals that neighbouring grid labels differ.
-    const decimals = Math.max(0, Math.min(6, Math.ceil(-Math.log10((hi - lo) / 4)) + 1));
     for (let k = 0; k <= 4; k++) {
       const v = lo + (hi - lo) * k / 4, yy = y(v);
       ctx.beginPath(); ctx.moveTo(left, yy); ctx.lineTo(w - right, yy); ctx.stroke();
-      ctx.fillText(v.toFixed(decimals), left - 4, yy);
+      ctx.fillText(label(v), left - 4, yy);
     }
     ctx.textAlign = 'center';
     ctx.textBaseline = 'top';
@@ -94,7 +97,7 @@ class StripChart {
       for (const row of this.data) {
         const v = row[i];
         if (v === null) continue;
-        const broken = row[0] - prevT > 1000 || (this.wrap && prev !== null && Math.abs(v - prev) > 180);
+        const broken = row[0] - prevT > 1000 || (prev !== null && Math.abs(v - prev) > this.jump);
         if (broken) ctx.moveTo(x(row[0]), y(v));
         else ctx.lineTo(x(row[0]), y(v));
         prev = v;
@@ -113,9 +116,9 @@ const charts = {
   gyro: new StripChart('gyro', 'gyroscope', 'rad/s', ['x', 'y', 'z'], XYZ),
   magMeasured: new StripChart('mag-measured', 'magnetometer as measured', 'µT', ['x', 'y', 'z'], XYZ),
   magCalibrated: new StripChart('mag-calibrated', 'magnetometer calibrated', 'µT', ['x', 'y', 'z'], XYZ),
-  heading: new StripChart('heading', 'heading', '°', ['device', 'host'], ['#c792ea', '#ffd166'], { wrap: true }),
+  heading: new StripChart('heading', 'heading', '°', ['device', 'host'], ['#c792ea', '#ffd166'], { wrap: true, jump: 180 }),
   rollPitch: new StripChart('roll-pitch', 'roll / pitch', '°', ['roll device', 'pitch device', 'roll host', 'pitch host'],
-    ['#f78c6c', '#89ddff', '#ffcb6b', '#82aaff']),
+    ['#f78c6c', '#89ddff', '#ffcb6b', '#82aaff'], { jump: 180 }),
   accuracy: new StripChart('accuracy', 'heading accuracy (1σ)', '°', ['device', 'host'], ['#c792ea', '#ffd166']),
   temperature: new StripChart('temperature', 'temperature', '°C', ['IMU', 'barometer'], ['#ff6b57', '#5aa9ff']),
   pressure: new StripChart('pressure', 'pressure', 'hPa', ['pressure'], ['#6bd66b']),
@@ -272,7 +275,7 @@ function onReply(m) {
   const item = document.querySelector('#replies li[data-request="' + m.browser_request + '"]');
   if (!item) return;
   item.className = m.result === 'ACK' ? 'ok' : 'bad';
-  item.textContent = m.kind + ': ' + m.result + (m.message ? ' — ' + m.message : '');
+  item.textContent = m.kind + ': ' + m.result + (m.message && m.message !== m.result ? ' — ' + m.message : '');
   item.dataset.result = m.result;
 }
 document.getElementById('cmd-rates').addEventListener('submit', (ev) => {
