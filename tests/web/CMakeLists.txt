@@ -7,3 +7,7 @@ foreach(script IN ITEMS browser_e2e server_e2e)
   set_tests_properties(test_web_${script} PROPERTIES LABELS integration TIMEOUT 400
     ENVIRONMENT "COMPASS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;WEB_TEST_DEPS=${CMAKE_BINARY_DIR}/web-test-deps;WEB_TEST_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts/web")
 endforeach()
+# Figures, not pass/fail on speed: page frames per second and main-thread share, compass-web's CPU.
+add_test(NAME bench_web_fleet COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run.sh bench_fleet.mjs WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(bench_web_fleet PROPERTIES LABELS bench TIMEOUT 600
+  ENVIRONMENT "COMPASS_BIN_DIR=${CMAKE_BINARY_DIR}/bin;WEB_TEST_DEPS=${CMAKE_BINARY_DIR}/web-test-deps;WEB_TEST_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts/web")

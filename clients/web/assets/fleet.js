@@ -226,6 +226,7 @@ function requestDraw() {
   frameRequested = true;
   requestAnimationFrame(() => {
     frameRequested = false;
+    window.compassFrames = (window.compassFrames || 0) + 1;  // frames drawn, for benchmarks
     for (const c of cards.values()) {
       if (!c.dirty) continue;
       c.dirty = false;
