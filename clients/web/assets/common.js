@@ -109,10 +109,10 @@ function connect(handlers) {
   return send;
 }
 
-// Canvas sized for the device's pixel ratio; returns the 2-D context scaled to CSS pixels.
-function fitCanvas(canvas) {
+// Canvas sized for the device's pixel ratio; returns the 2-D context scaled to CSS pixels. Pass
+// the CSS size when it is known: reading it after a DOM write forces a layout (per canvas).
+function fitCanvas(canvas, w = canvas.clientWidth, h = canvas.clientHeight) {
   const ratio = window.devicePixelRatio || 1;
-  const w = canvas.clientWidth, h = canvas.clientHeight;
   if (canvas.width !== Math.round(w * ratio) || canvas.height !== Math.round(h * ratio)) {
     canvas.width = Math.round(w * ratio);
     canvas.height = Math.round(h * ratio);

@@ -39,6 +39,10 @@ class StripChart {
     this.data = [];
     this.dirty = true;
   }
+  // The canvas's CSS size, read before any chart writes to the DOM (see fitCanvas).
+  measure() {
+    this.size = [this.canvas.clientWidth, this.canvas.clientHeight];
+  }
   draw(now) {
     if (!this.dirty) return;
     this.dirty = false;
@@ -47,7 +51,7 @@ class StripChart {
     while (drop < this.data.length && this.data[drop][0] < start) drop++;
     if (drop) this.data.splice(0, drop);
     this.canvas.dataset.points = String(this.data.length);
-    const { ctx, w, h } = fitCanvas(this.canvas);
+    const { ctx, w, h } = fitCanvas(this.canvas, ...(this.size || [this.canvas.clientWidth, this.canvas.clientHeight]));
     ctx.clearRect(0, 0, w, h);
     const right = 8, top = 6, bottom = 18;
     let lo = Infinity, hi = -Infinity;
@@ -194,6 +198,7 @@ function onSeries(m) {
 }
 
 let hello = null, dev = null, row = null, now = Date.now(), ready = false;
+let tablesFor = null, tablesAt = 0;
 
 function kvTable(table, pairs) {
   const rows = pairs.map(([k, v]) => el('tr', {}, el('th', { text: k }), el('td', { text: v === undefined || v === null ? '—' : String(v) })));
@@ -213,6 +218,14 @@ function updatePanels() {
   setText(q('heading-ref'), h ? (h.isTrue ? 'TRUE' : 'MAGNETIC') + ' (' + h.source + ')' : '');
   setText(q('roll'), h ? fmt(h.att[ATT.roll]) : '—');
   setText(q('pitch'), h ? fmt(h.att[ATT.pitch]) : '—');
+  // Commands: only when compass-web allows them and this device's daemon executes them.
+  const cmds = document.getElementById('commands');
+  cmds.hidden = !(hello && hello.commands && st && st.commands_accepted);
+  document.getElementById('token-row').hidden = !(hello && hello.token);
+  // The tables change with the status (1 Hz): rebuild them then, not on every frame.
+  if (dev === tablesFor && Date.now() - tablesAt < 1000) return;
+  tablesFor = dev;
+  tablesAt = Date.now();
   if (st) {
     kvTable(document.getElementById('counters'), [
       ['link state', st.link_state], ['port', st.port], ['last error', st.last_error || '—'],
@@ -241,10 +254,6 @@ function updatePanels() {
       ['ROS 2 namespace', info.ros2_namespace || '—'],
     ]);
   }
-  // Commands: only when compass-web allows them and this device's daemon executes them.
-  const cmds = document.getElementById('commands');
-  cmds.hidden = !(hello && hello.commands && st && st.commands_accepted);
-  document.getElementById('token-row').hidden = !(hello && hello.token);
 }
 
 let frameRequested = false;
@@ -253,8 +262,9 @@ function requestDraw() {
   frameRequested = true;
   requestAnimationFrame(() => {
     frameRequested = false;
-    updatePanels();
+    for (const c of Object.values(charts)) c.measure();
     for (const c of Object.values(charts)) c.draw(now);
+    updatePanels();
     if (!ready && hello) {
       ready = true;
       document.body.dataset.ready = '1';

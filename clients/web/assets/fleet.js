@@ -74,7 +74,8 @@ function updateText(c) {
     setText(f.temperature, fmt(row[ROW.temperature]) + ' °C');
     setText(f.pressure, row[ROW.pressure] === null ? '—' : fmt(row[ROW.pressure] / 100, 2) + ' hPa');
     setText(f.altitude, fmt(row[ROW.altitude]) + ' m');
-    setText(f.age, row[ROW.age] === null ? '—' : fmt(row[ROW.age], 2) + ' s');
+    // Below a tenth of a second the age is the tick's phase, not news: no redraw for it.
+    setText(f.age, row[ROW.age] === null ? '—' : row[ROW.age] < 0.1 ? '< 0.1 s' : fmt(row[ROW.age], 1) + ' s');
   }
   const state = st ? st.link_state : 'UNKNOWN';
   setText(f.link, state);
@@ -101,10 +102,45 @@ function updateText(c) {
   }
 }
 
+// The rose's dial (ticks and letters), drawn once per size and pixel ratio and shared by every card:
+// a frame then only rotates an image.
+let dial = null;
+function dialImage(r, ratio) {
+  if (dial && dial.r === r && dial.ratio === ratio) return dial.canvas;
+  const size = Math.ceil(2 * r + 4);
+  const canvas = document.createElement('canvas');
+  canvas.width = Math.round(size * ratio);
+  canvas.height = Math.round(size * ratio);
+  const ctx = canvas.getContext('2d');
+  ctx.scale(ratio, ratio);
+  ctx.translate(size / 2, size / 2);
+  for (let deg = 0; deg < 360; deg += 10) {
+    const major = deg % 30 === 0;
+    ctx.save();
+    ctx.rotate(deg * Math.PI / 180);
+    ctx.beginPath();
+    ctx.moveTo(0, -r);
+    ctx.lineTo(0, -r + (major ? 10 : 5));
+    ctx.strokeStyle = '#9db4cc';
+    ctx.lineWidth = major ? 1.5 : 1;
+    ctx.stroke();
+    if (deg % 90 === 0) {
+      ctx.fillStyle = deg === 0 ? '#ff6b57' : '#dce6f0';
+      ctx.font = 'bold 13px system-ui, sans-serif';
+      ctx.textAlign = 'center';
+      ctx.textBaseline = 'top';
+      ctx.fillText('NESW'[deg / 90], 0, -r + 12);
+    }
+    ctx.restore();
+  }
+  dial = { r, ratio, canvas, size };
+  return canvas;
+}
+
 // Compass rose: the card turns with the compass, a fixed lubber line at the top. The magnetic
 // needle points to magnetic north, the true one (when known) to true north.
-function drawRose(c) {
-  const { ctx, w, h } = fitCanvas(c.rose);
+function drawRose(c, width, height) {
+  const { ctx, w, h } = fitCanvas(c.rose, width, height);
   const r = Math.min(w, h) / 2 - 4, cx = w / 2, cy = h / 2;
   ctx.clearRect(0, 0, w, h);
   const d = c.row ? displayHeading(c.row) : null;
@@ -120,25 +156,8 @@ function drawRose(c) {
   if (d) {
     const north = d.isTrue ? d.trueHeading : d.magnetic;
     ctx.rotate(-north * Math.PI / 180);
-    for (let deg = 0; deg < 360; deg += 10) {
-      const major = deg % 30 === 0;
-      ctx.save();
-      ctx.rotate(deg * Math.PI / 180);
-      ctx.beginPath();
-      ctx.moveTo(0, -r);
-      ctx.lineTo(0, -r + (major ? 10 : 5));
-      ctx.strokeStyle = '#9db4cc';
-      ctx.lineWidth = major ? 1.5 : 1;
-      ctx.stroke();
-      if (deg % 90 === 0) {
-        ctx.fillStyle = deg === 0 ? '#ff6b57' : '#dce6f0';
-        ctx.font = 'bold 13px system-ui, sans-serif';
-        ctx.textAlign = 'center';
-        ctx.textBaseline = 'top';
-        ctx.fillText('NESW'[deg / 90], 0, -r + 12);
-      }
-      ctx.restore();
-    }
+    const image = dialImage(r, window.devicePixelRatio || 1);
+    ctx.drawImage(image, -dial.size / 2, -dial.size / 2, dial.size, dial.size);
     // Needles, drawn in the card's frame: true north is at 0 on this card; magnetic north at the declination.
     const needle = (angle, colour, length, width) => {
       ctx.save();
@@ -171,8 +190,8 @@ function drawRose(c) {
 }
 
 // Attitude indicator: sky and ground split by the horizon, rolled and shifted by pitch.
-function drawAdi(c) {
-  const { ctx, w, h } = fitCanvas(c.adi);
+function drawAdi(c, width, height) {
+  const { ctx, w, h } = fitCanvas(c.adi, width, height);
   const r = Math.min(w, h) / 2 - 4, cx = w / 2, cy = h / 2;
   ctx.clearRect(0, 0, w, h);
   const d = c.row ? displayHeading(c.row) : null;
@@ -227,12 +246,26 @@ function requestDraw() {
   requestAnimationFrame(() => {
     frameRequested = false;
     window.compassFrames = (window.compassFrames || 0) + 1;  // frames drawn, for benchmarks
+    // Reads first (sizes: one layout for all cards), then writes: interleaving them would force a
+    // layout per card.
+    const todo = [];
     for (const c of cards.values()) {
       if (!c.dirty) continue;
       c.dirty = false;
+      const d = c.row ? displayHeading(c.row) : null;
+      // The instruments only when what they show moved by a visible amount (a still compass costs nothing).
+      const key = d ? [d.magnetic, d.trueHeading, d.att[ATT.roll], d.att[ATT.pitch]].map((v) => (v === null ? '' : v.toFixed(1))).join() : '';
+      const size = [c.rose.clientWidth, c.rose.clientHeight, c.adi.clientWidth, c.adi.clientHeight];
+      todo.push({ c, key, size });
+    }
+    for (const { c, key, size } of todo) {
       updateText(c);
-      drawRose(c);
-      drawAdi(c);
+      if (key !== c.drawnKey || size.join() !== c.drawnSize) {
+        c.drawnKey = key;
+        c.drawnSize = size.join();
+        drawRose(c, size[0], size[1]);
+        drawAdi(c, size[2], size[3]);
+      }
     }
     const states = {};
     for (const c of cards.values()) {
