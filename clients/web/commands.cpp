@@ -102,10 +102,10 @@ Commands::~Commands() { listener_.reset(); }
 std::string Commands::send(const nlohmann::json& r, const std::string& browser, Done done) {
   compass_msg_CommandRequest req{};
   const std::string device = text(r, "device");
+  if (std::string why = parse(r, req); !why.empty()) return why;
   const DeviceView* v = fleet_.find(device);
   if (!v || !v->status) return "device '" + device + "' is not on the domain";
   if (!v->status->commands_accepted) return "the daemon of '" + device + "' does not accept commands";
-  if (std::string why = parse(r, req); !why.empty()) return why;
   copy_string(req.device_id, sizeof req.device_id, device);
   copy_string(req.client_id, sizeof req.client_id, client_id_);
   req.request_id = next_request_++;

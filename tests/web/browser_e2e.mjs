@@ -132,8 +132,12 @@ try {
         `the recording downloads as CSV (${csv.length - 1} rows)`);
   check(await page.locator('#commands').isHidden(), 'commands are hidden for a daemon that refuses them');
   await page.screenshot({ path: path.join(ARTIFACTS, 'device.png'), fullPage: true });
+  const before = (await points()).accel;
   await page.click('#clear');
-  check((await points()).accel < p.accel, 'clear empties the plots');
+  // New samples keep coming (50 Hz): the window restarts from a few points.
+  const after = await waitFor('the plots to clear', async () => { const n = (await points()).accel; return n < before / 2 && n + 1; }, 10000)
+    .catch(() => 0);
+  check(after > 0, `clear empties the plots (${before} points before, ${after - 1} after)`);
 
   // A daemon that accepts commands: the panel shows, a confirmed command gets the device's ACK.
   const cmdHost = HOST + 'c';

@@ -155,6 +155,46 @@ try {
   stalled.destroy();
   check(await alive(), 'the server goes on serving after the drop');
 
+  // Commands are checked server-side too: without --commands, with a wrong token, and for a
+  // device whose daemon refuses them (this compassd runs without commands).
+  const commandReply = async (url, message) => {
+    const u = new URL(url);
+    let sent = false;
+    const r = await new Promise((resolve) => {
+      const s = net.connect(Number(u.port), '127.0.0.1');
+      let all = Buffer.alloc(0);
+      const timer = setTimeout(() => { s.destroy(); resolve(all.toString('latin1')); }, 8000);
+      s.on('connect', () => s.write(upgrade().replace(`127.0.0.1:${port}`, u.host)));
+      s.on('error', () => {});
+      s.on('data', (d) => {
+        all = Buffer.concat([all, d]);
+        if (!sent && all.includes(Buffer.from('\r\n\r\n'))) {
+          sent = true;
+          s.write(frame(1, JSON.stringify(message)));
+        }
+        if (all.includes(Buffer.from('"t":"reply"'))) { clearTimeout(timer); s.destroy(); resolve(all.toString('latin1')); }
+      });
+    });
+    const m = r.match(/\{"t":"reply"[^}]*\}/);
+    return m ? JSON.parse(m[0]) : null;
+  };
+  const getInfo = { op: 'command', device: id, kind: 'GET_INFO', browser_request: 7 };
+  let reply = await commandReply(web.url, getInfo);
+  check(reply && reply.result === 'REFUSED' && /without --commands/.test(reply.message), `no --commands: refused (${reply && reply.message})`);
+  const tokenFile = path.join(scratch, 'token');
+  fs.writeFileSync(tokenFile, 'a-token-of-enough-length\n');
+  const guarded = await startWeb('compass-web-token', ['--commands', '--token-file', tokenFile]);
+  await waitFor(`${id} on the second compass-web`, async () => (await getJson(guarded.url + '/api/devices')).some((x) => x.device_id === id), 20000);
+  reply = await commandReply(guarded.url, { ...getInfo, token: 'wrong' });
+  check(reply && reply.result === 'REFUSED' && /token/.test(reply.message), `a wrong token: refused (${reply && reply.message})`);
+  reply = await commandReply(guarded.url, { ...getInfo, token: 'a-token-of-enough-length' });
+  check(reply && reply.result === 'REFUSED' && /does not accept commands/.test(reply.message),
+        `the right token, a daemon that refuses commands: refused before DDS (${reply && reply.message})`);
+  reply = await commandReply(guarded.url, { ...getInfo, kind: 'SET_RATES', imu_rate_hz: 1e9, token: 'a-token-of-enough-length' });
+  check(reply && reply.result === 'REFUSED' && /imu_rate_hz: .* is outside/.test(reply.message), `a command with a rate out of range is refused (${reply && reply.message})`);
+  check(/command GET_INFO to \S+ refused: wrong or missing token/.test(guarded.stderrText()), 'refusals are logged with the browser\'s address');
+  await stop(guarded);
+
   // Start-up errors.
   const second = start('compass-web-busy', 'compass-web', ['--listen', `127.0.0.1:${port}`]);
   const busy = await second.exited;
