@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 namespace compass::web {
@@ -30,7 +31,9 @@ bool number(const nlohmann::json& r, const char* key, double lo, double hi, doub
   }
   out = it->get<double>();
   if (!std::isfinite(out) || out < lo || out > hi) {
-    why = std::string(key) + ": " + std::to_string(out) + " is outside " + std::to_string(lo) + ".." + std::to_string(hi);
+    char text[128];
+    std::snprintf(text, sizeof text, "%s: %g is outside %g..%g", key, out, lo, hi);
+    why = text;
     return false;
   }
   return true;

@@ -35,10 +35,10 @@ function cardFor(id) {
     c.warning,
     el('dl', { class: 'kv-grid' },
       value('magnetic', f.magnetic), value('true', f.trueHeading), value('divergence', f.divergence),
-      value('calibration', f.calibration), value('temperature', f.temperature), value('pressure', f.pressure),
+      value('calibration', f.calibration), value('temp.', f.temperature), value('pressure', f.pressure),
       value('altitude', f.altitude), value('link load', f.load), value('frames ok', f.frames),
       value('CRC errors', f.crc), value('lost', f.lost), value('gaps', f.gaps), value('reconnects', f.reconnects),
-      value('sample age', f.age)));
+      value('age', f.age)));
   cards.set(id, c);
   insertSorted(c);
   return c;
