@@ -4,6 +4,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+
 namespace compass::web {
 
 namespace qp = bridge::qos_profiles;
@@ -182,7 +184,13 @@ void Fleet::watch(const std::string& id) { ++watched_[id]; }
 
 void Fleet::unwatch(const std::string& id) {
   const auto it = watched_.find(id);
-  if (it != watched_.end() && --it->second <= 0) watched_.erase(it);
+  if (it == watched_.end() || --it->second > 0) return;
+  watched_.erase(it);
+  // Nobody watches: what was buffered would reach the next watcher stale.
+  if (auto d = devices_.find(id); d != devices_.end()) {
+    d->second.series = {};
+    std::fill(std::begin(d->second.series_last_us), std::end(d->second.series_last_us), 0);
+  }
 }
 
 std::map<std::string, SeriesBuffer> Fleet::take_series() {
