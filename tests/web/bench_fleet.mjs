@@ -26,7 +26,9 @@ const results = [];
 for (const n of (process.env.BENCH_DEVICES || '16 64').split(/\s+/).map(Number)) {
   const daemon = startCompassd(`compassd-${n}`, { devices: n, hostname: `bench${process.pid}` });
   const web = await startWeb(`compass-web-${n}`);
-  const browser = await chromium.launch({ executablePath: process.env.CHROMIUM || '/usr/bin/chromium', args: ['--no-sandbox'] });
+  // BENCH_CHROMIUM_ARGS: extra switches, e.g. --disable-gpu (software canvas instead of SwiftShader GL).
+  const extra = (process.env.BENCH_CHROMIUM_ARGS || '').split(/\s+/).filter(Boolean);
+  const browser = await chromium.launch({ executablePath: process.env.CHROMIUM || '/usr/bin/chromium', args: ['--no-sandbox', ...extra] });
   try {
     await waitFor(`${n} devices STREAMING`, async () => (await getJson(web.url + '/api/devices'))
       .filter((d) => d.link_state === 'STREAMING').length === n, 120000);

@@ -15,7 +15,7 @@ import {
 const { chromium } = requireDep('playwright-core');
 const ids = [0, 1, 2].map((i) => `${HOST}/sim${i}`);
 // Late enough that the page is up and the heading comparison has run (a slow machine starts slowly).
-const UNPLUG = { device: 'sim1', at: 50, for: 6 };
+const UNPLUG = { device: 'sim1', at: 70, for: 8 };
 
 // static12: 5 s holds between 3 s moves, so every compass is still now and then.
 const daemon = startCompassd('compassd', {
@@ -103,9 +103,11 @@ try {
   // The unplugged device turns DISCONNECTED, then back to STREAMING; the others stay live.
   const unplugged = `${HOST}/${UNPLUG.device}`;
   const history = (id) => page.evaluate((i) => window.linkHistory[i] || [], id);
-  await waitFor(`${unplugged} DISCONNECTED`, async () => (await history(unplugged)).includes('DISCONNECTED'), 90000);
+  await waitFor(`${unplugged} DISCONNECTED`, async () => (await history(unplugged)).includes('DISCONNECTED'), 120000);
   check(true, `${unplugged}'s card turns DISCONNECTED while unplugged`);
-  await page.screenshot({ path: path.join(ARTIFACTS, 'fleet-unplugged.png'), fullPage: true });
+  const current = await page.textContent(`[data-device-id="${unplugged}"] [data-field="link-state"]`);
+  if (current === 'DISCONNECTED') await page.screenshot({ path: path.join(ARTIFACTS, 'fleet-unplugged.png'), fullPage: true });
+  else log('(the replug came before the screenshot: no fleet-unplugged.png)');
   await waitFor(`${unplugged} STREAMING again`, async () => {
     const h = await history(unplugged);
     return h.lastIndexOf('STREAMING') > h.indexOf('DISCONNECTED');

@@ -67,6 +67,10 @@ function setText(node, text) {
   if (node.textContent !== text) node.textContent = text;
 }
 
+function setClass(node, name) {
+  if (node.className !== name) node.className = name;
+}
+
 // One WebSocket to this page's own server; reconnects with a growing pause. handlers.onMessage
 // gets each parsed message, handlers.onOpen(send) after each (re)connect.
 function connect(handlers) {

@@ -210,8 +210,9 @@ function updatePanels() {
   const state = st ? st.link_state : (dev ? 'UNKNOWN' : 'ABSENT');
   const link = document.getElementById('link-state');
   setText(link, state);
-  link.className = 'state ' + (LINK_CLASS[state] || 'wait');
-  document.getElementById('missing').hidden = !!dev;
+  setClass(link, 'state ' + (LINK_CLASS[state] || 'wait'));
+  const missing = document.getElementById('missing');
+  if (missing.hidden !== !!dev) missing.hidden = !!dev;
   const h = row ? displayHeading(row) : null;
   const q = (f) => document.querySelector('#heading-line [data-field="' + f + '"]');
   setText(q('heading'), h ? fmt(h.heading) : '—');
@@ -220,8 +221,10 @@ function updatePanels() {
   setText(q('pitch'), h ? fmt(h.att[ATT.pitch]) : '—');
   // Commands: only when compass-web allows them and this device's daemon executes them.
   const cmds = document.getElementById('commands');
-  cmds.hidden = !(hello && hello.commands && st && st.commands_accepted);
-  document.getElementById('token-row').hidden = !(hello && hello.token);
+  const showCommands = !!(hello && hello.commands && st && st.commands_accepted);
+  if (cmds.hidden === showCommands) cmds.hidden = !showCommands;
+  const tokenRow = document.getElementById('token-row');
+  if (tokenRow.hidden !== !(hello && hello.token)) tokenRow.hidden = !(hello && hello.token);
   // The tables change with the status (1 Hz): rebuild them then, not on every frame.
   if (dev === tablesFor && Date.now() - tablesAt < 1000) return;
   tablesFor = dev;

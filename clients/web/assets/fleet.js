@@ -79,8 +79,9 @@ function updateText(c) {
   }
   const state = st ? st.link_state : 'UNKNOWN';
   setText(f.link, state);
-  c.node.dataset.link = state;
-  f.link.className = 'state ' + (LINK_CLASS[state] || 'wait');
+  // Writes only on change: even an unchanged attribute or class written back invalidates style.
+  if (c.node.dataset.link !== state) c.node.dataset.link = state;
+  setClass(f.link, 'state ' + (LINK_CLASS[state] || 'wait'));
   if (st) {
     setText(f.divergence, fmt(st.divergence_deg) + '°');
     setText(f.calibration, st.calibration_state + (st.in_run_calibration && st.in_run_calibration !== 'OFF' ? ' / in-run ' + st.in_run_calibration : ''));
@@ -96,9 +97,8 @@ function updateText(c) {
     if (h && (h.att[ATT.flags] & FLAG.magDisturbance)) warnings.push('magnetic disturbance');
     if (st.last_error && state !== 'STREAMING') warnings.push(st.last_error);
     setText(c.warning, warnings.join(' · '));
-    if (warnings.length) c.warning.removeAttribute('hidden');
-    else c.warning.setAttribute('hidden', '');
-    c.node.classList.toggle('diverged', !!st.divergence_warning);
+    if (c.warning.hidden !== !warnings.length) c.warning.hidden = !warnings.length;
+    if (c.node.classList.contains('diverged') !== !!st.divergence_warning) c.node.classList.toggle('diverged', !!st.divergence_warning);
   }
 }
 
@@ -275,7 +275,8 @@ function requestDraw() {
     setText(document.getElementById('summary'),
       cards.size + (cards.size === 1 ? ' device' : ' devices') +
       (cards.size ? ': ' + Object.entries(states).map(([k, n]) => n + ' ' + k).join(', ') : ''));
-    document.getElementById('empty').hidden = cards.size > 0;
+    const empty = document.getElementById('empty');
+    if (empty.hidden !== cards.size > 0) empty.hidden = cards.size > 0;
     if (!firstDrawn) {
       firstDrawn = true;
       document.body.dataset.ready = '1';
