@@ -12,9 +12,6 @@ packages=(
   gpsd gpsd-clients
   chromium  # compass-web's browser tests (Playwright drives it; no browser download)
 )
-# Node for the browser and NMEA parser tests: the machine's own where it has one (a NodeSource
-# node conflicts with Debian's npm package), Debian's otherwise.
-command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1 || packages+=(nodejs npm)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
