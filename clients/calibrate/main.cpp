@@ -88,6 +88,7 @@ int main(int argc, char** argv) {
   std::optional<fusion::CalibrationModel> in_use;
   std::string device_id = device;
   const bool tty = isatty(STDERR_FILENO) != 0;
+  bool commands_off = false;  // the daemon will refuse the model: do not offer to apply it
   if (!from.empty()) {
     const auto r = calibrate::read_json_lines(from, device, collector);
     if (!r.ok) {
@@ -96,6 +97,31 @@ int main(int argc, char** argv) {
     }
     if (r.bad > 0) std::fprintf(stderr, "compass-calibrate: %s: %zu of %zu lines unusable (skipped)\n", from.c_str(), r.bad, r.lines);
   } else {
+    // Before anyone turns a compass for 90 s: is the device there, and can the result be applied?
+    const calibrate::DevicePresence presence = calibrate::find_device_over_dds(dds, 5.0);
+    if (!presence.found) {
+      std::fprintf(stderr, "compass-calibrate: no device '%s' on the DDS domain within 5 s.\n", device.c_str());
+      if (!presence.others.empty()) {
+        std::fprintf(stderr, "  devices seen:");
+        for (const auto& o : presence.others) std::fprintf(stderr, " %s", o.c_str());
+        std::fprintf(stderr, "\n");
+      } else {
+        std::fprintf(stderr, "  Is compassd running? This terminal needs the same CYCLONEDDS_URI as compassd "
+                             "(tools/demo.sh prints the export line to paste).\n");
+      }
+      return 2;
+    }
+    if (!presence.commands_accepted && !dry_run) {
+      std::fprintf(stderr,
+                   "compass-calibrate: compassd does not accept commands for %s, so the calibration can be fitted "
+                   "and reported but not applied.\n  Start compassd with --commands (or set [commands] enabled = "
+                   "true in its configuration and reload it), or run with --dry-run.\n",
+                   presence.device_id.c_str());
+      if (yes) return 2;
+      commands_off = true;
+    }
+    std::fprintf(stderr, "Found %s (compassd %s commands).\n", presence.device_id.c_str(),
+                 presence.commands_accepted ? "accepts" : "does not accept");
     std::fprintf(stderr, "Turn the compass slowly through every direction (all faces up, all headings); "
                          "put it down still for a few seconds now and then. Ctrl-C finishes early.\n");
     const auto r = calibrate::collect_over_dds(dds, collector, g_stop, [&](const calibrate::Progress& p) {
@@ -147,34 +173,39 @@ int main(int argc, char** argv) {
     if (!f) std::fprintf(stderr, "compass-calibrate: cannot write %s\n", save.c_str());
   }
 
-  // Apply only a passing fit, and only on confirmation.
+  // Apply only a passing fit, and only on confirmation, after the person has seen the report.
   std::string applied = "not applied";
   int status = rep.pass ? 0 : 1;
-  if (rep.pass && !dry_run && from.empty()) {
-    bool go = yes;
-    if (!yes) {
-      std::fprintf(stderr, "Apply calibration %08x to %s and store it on the device? [y/N] ", rep.model.id, device_id.c_str());
-      std::string answer;
-      std::getline(std::cin, answer);
-      go = answer == "y" || answer == "Y" || answer == "yes";
-    }
-    if (go) {
-      std::fprintf(stderr, "Sending calibration %08x to %s through compassd ...\n", rep.model.id, device_id.c_str());
-      const std::string err = calibrate::apply_over_dds(dds, device_id, rep.model);
-      if (err.empty()) {
-        applied = "applied";
-      } else {
-        applied = "apply failed: " + err;
-        status = 3;
+  const auto apply = [&] {
+    if (rep.pass && !dry_run && from.empty() && commands_off) {
+      applied = "not applied: compassd does not accept commands (start it with --commands)";
+    } else if (rep.pass && !dry_run && from.empty()) {
+      bool go = yes;
+      if (!yes) {
+        std::fprintf(stderr, "Apply calibration %08x to %s and store it on the device? [y/N] ", rep.model.id, device_id.c_str());
+        std::string answer;
+        std::getline(std::cin, answer);
+        go = answer == "y" || answer == "Y" || answer == "yes";
       }
-    } else {
-      applied = "not applied (declined)";
+      if (go) {
+        std::fprintf(stderr, "Sending calibration %08x to %s through compassd ...\n", rep.model.id, device_id.c_str());
+        const std::string err = calibrate::apply_over_dds(dds, device_id, rep.model);
+        if (err.empty()) {
+          applied = "applied";
+        } else {
+          applied = "apply failed: " + err;
+          status = 3;
+        }
+      } else {
+        applied = "not applied (declined)";
+      }
+    } else if (!rep.pass) {
+      applied = "not applied: the quality check failed";
     }
-  } else if (!rep.pass) {
-    applied = "not applied: the quality check failed";
-  }
+  };
 
   if (json) {
+    apply();
     nlohmann::json j{{"device_id", device_id},
                      {"pass", rep.pass},
                      {"reasons", rep.reasons},
@@ -237,7 +268,9 @@ int main(int argc, char** argv) {
   }
   std::printf("  heading error     before ~%.2f deg RMS (vs calibration %08x), after ~%.2f deg (from the residual)\n",
               rep.heading_change_rms_deg, previous.id, rep.heading_error_after_deg);
-  std::printf("  new calibration   %08x; %s\n", rep.model.id, applied.c_str());
   if (!plot.empty()) std::printf("  plot              %s\n", plot.c_str());
+  std::fflush(stdout);
+  apply();
+  std::printf("  new calibration   %08x; %s\n", rep.model.id, applied.c_str());
   return status;
 }

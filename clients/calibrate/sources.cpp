@@ -1,3 +1,4 @@
+#include <algorithm>
 #include "sources.hpp"
 
 #include <chrono>
@@ -187,6 +188,36 @@ std::string command(dds::Writer<compass_msg_CommandRequest>& requests, dds::Read
 }
 
 }  // namespace
+
+DevicePresence find_device_over_dds(const DdsCollectSettings& s, double timeout_s) {
+  DevicePresence p;
+  bridge::BridgeDomainSettings ds;
+  if (s.domain >= 0) ds.domain_id = dds_domainid_t(s.domain);
+  bridge::BridgeDomain domain(ds);
+  namespace qp = bridge::qos_profiles;
+  dds::Reader<compass_msg_DeviceStatus> status(domain.participant(), domain.device_status(), qp::state_reader());
+  dds::Reader<compass_msg_DeviceInfo> info(domain.participant(), domain.device_info(), qp::state_reader());
+  std::string name_of_id;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < deadline) {
+    info.take_each([&](const compass_msg_DeviceInfo& d, const dds_sample_info_t& i) {
+      if (i.valid_data && matches(d.device_id, s.device, d.device_name)) name_of_id = d.device_name;
+    });
+    status.take_each([&](const compass_msg_DeviceStatus& d, const dds_sample_info_t& i) {
+      if (!i.valid_data) return;
+      if (matches(d.device_id, s.device, name_of_id)) {
+        p.found = true;
+        p.device_id = d.device_id;
+        p.commands_accepted = d.commands_accepted;
+      } else if (std::find(p.others.begin(), p.others.end(), d.device_id) == p.others.end()) {
+        p.others.emplace_back(d.device_id);
+      }
+    });
+    if (p.found) return p;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return p;
+}
 
 std::string apply_over_dds(const DdsCollectSettings& s, const std::string& device_id, const fusion::CalibrationModel& model) {
   try {

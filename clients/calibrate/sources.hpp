@@ -7,6 +7,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "bridge/fusion/calibration_model.hpp"
 #include "collector.hpp"
@@ -41,6 +42,16 @@ DdsCollectResult collect_over_dds(const DdsCollectSettings& s, Collector& out, c
 
 // Sends the model to the device through compassd and waits for the device to report its id.
 // Returns an empty string on success, else why not.
+// What compass-calibrate checks before the user starts turning: the device is on the domain and
+// whether its daemon accepts commands (DeviceStatus.commands_accepted).
+struct DevicePresence {
+  bool found{false};
+  std::string device_id;
+  bool commands_accepted{false};
+  std::vector<std::string> others;  // device ids seen that are not the one asked for
+};
+DevicePresence find_device_over_dds(const DdsCollectSettings& s, double timeout_s);
+
 std::string apply_over_dds(const DdsCollectSettings& s, const std::string& device_id,
                            const fusion::CalibrationModel& model);
 
