@@ -40,7 +40,14 @@ bool matches(const std::string& id, const std::string& wanted, const std::string
   return slash != std::string::npos && id.substr(slash + 1) == wanted;
 }
 
+// Once the wanted device's id is known (DeviceInfo names it), only that id; before, the id or its
+// name part. Matching a sample by the resolved name alone would take every device's samples.
+bool is_wanted(const std::string& id, const std::string& wanted, const std::string& resolved_id) {
+  return resolved_id.empty() ? matches(id, wanted, "") : id == resolved_id;
+}
+
 }  // namespace
+
 
 FileReadResult read_json_lines(const std::string& path, const std::string& device, Collector& out) {
   FileReadResult r;
@@ -97,7 +104,7 @@ DdsCollectResult collect_over_dds(const DdsCollectSettings& s, Collector& out, c
   ws.attach_reader(mag.handle(), 2);
   ws.attach_reader(info.handle(), 3);
   ws.attach_reader(cal.handle(), 4);
-  std::string name_of_id;  // device name of the resolved id
+  std::string resolved_id;  // the wanted device's id, once DeviceInfo or a sample named it
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   auto last_progress = start;
@@ -106,11 +113,11 @@ DdsCollectResult collect_over_dds(const DdsCollectSettings& s, Collector& out, c
     info.take_each([&](const compass_msg_DeviceInfo& d, const dds_sample_info_t& i) {
       if (i.valid_data && matches(d.device_id, s.device, d.device_name)) {
         r.device_id = d.device_id;
-        name_of_id = d.device_name;
+        resolved_id = d.device_id;
       }
     });
     cal.take_each([&](const compass_msg_Calibration& c, const dds_sample_info_t& i) {
-      if (!i.valid_data || !matches(c.device_id, s.device, name_of_id)) return;
+      if (!i.valid_data || !is_wanted(c.device_id, s.device, resolved_id)) return;
       protocol::CalibrationModel w{};
       w.calibration_id = c.calibration_id;
       for (int k = 0; k < 3; ++k) {
@@ -134,14 +141,14 @@ DdsCollectResult collect_over_dds(const DdsCollectSettings& s, Collector& out, c
       if (fusion::sanity_problems(m).empty()) r.in_use = m;  // used for the "before" estimate only
     });
     imu.take_each([&](const compass_msg_RawImu& x, const dds_sample_info_t& i) {
-      if (!i.valid_data || !matches(x.device_id, s.device, name_of_id)) return;
-      if (r.device_id.empty()) r.device_id = x.device_id;
+      if (!i.valid_data || !is_wanted(x.device_id, s.device, resolved_id)) return;
+      if (r.device_id.empty()) r.device_id = resolved_id = x.device_id;
       out.add_imu({x.device_time_us, {x.accel_m_s2[0], x.accel_m_s2[1], x.accel_m_s2[2]},
                    {x.gyro_rad_s[0], x.gyro_rad_s[1], x.gyro_rad_s[2]}});
     });
     mag.take_each([&](const compass_msg_RawMag& x, const dds_sample_info_t& i) {
-      if (!i.valid_data || !matches(x.device_id, s.device, name_of_id)) return;
-      if (r.device_id.empty()) r.device_id = x.device_id;
+      if (!i.valid_data || !is_wanted(x.device_id, s.device, resolved_id)) return;
+      if (r.device_id.empty()) r.device_id = resolved_id = x.device_id;
       out.add_mag({x.device_time_us, {x.field_measured_ut[0], x.field_measured_ut[1], x.field_measured_ut[2]}});
     });
     const auto now = clock::now();
@@ -197,15 +204,15 @@ DevicePresence find_device_over_dds(const DdsCollectSettings& s, double timeout_
   namespace qp = bridge::qos_profiles;
   dds::Reader<compass_msg_DeviceStatus> status(domain.participant(), domain.device_status(), qp::state_reader());
   dds::Reader<compass_msg_DeviceInfo> info(domain.participant(), domain.device_info(), qp::state_reader());
-  std::string name_of_id;
+  std::string resolved_id;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   while (std::chrono::steady_clock::now() < deadline) {
     info.take_each([&](const compass_msg_DeviceInfo& d, const dds_sample_info_t& i) {
-      if (i.valid_data && matches(d.device_id, s.device, d.device_name)) name_of_id = d.device_name;
+      if (i.valid_data && matches(d.device_id, s.device, d.device_name)) resolved_id = d.device_id;
     });
     status.take_each([&](const compass_msg_DeviceStatus& d, const dds_sample_info_t& i) {
       if (!i.valid_data) return;
-      if (matches(d.device_id, s.device, name_of_id)) {
+      if (is_wanted(d.device_id, s.device, resolved_id)) {
         p.found = true;
         p.device_id = d.device_id;
         p.commands_accepted = d.commands_accepted;
