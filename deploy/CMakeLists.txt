@@ -48,7 +48,14 @@ if(HELP2MAN)
         set(summary "${CMAKE_MATCH_1}")
       endif()
     endforeach()
+    # A program that ships a written page beside its sources installs that one itself.
+    get_target_property(program_dir ${program} SOURCE_DIR)
+    if(EXISTS ${program_dir}/${program}.1)
+      set_property(GLOBAL APPEND PROPERTY COMPASS_MAN_PAGES ${program_dir}/${program}.1)
+      continue()
+    endif()
     set(page ${CMAKE_BINARY_DIR}/man/${program}.1)
+    set_property(GLOBAL APPEND PROPERTY COMPASS_MAN_PAGES ${page})
     add_custom_command(OUTPUT ${page}
       COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/man
       COMMAND ${CMAKE_COMMAND} -E env CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/cyclonedds/loopback.xml

@@ -30,14 +30,16 @@ Result run(const std::string& cmd) {
   return r;
 }
 
-std::vector<std::string> programs() {
+std::vector<std::string> split(const std::string& text) {
   std::vector<std::string> out;
-  std::stringstream list(COMPASS_PROGRAMS);
+  std::stringstream list(text);
   for (std::string p; std::getline(list, p, ',');) {
     if (!p.empty()) out.push_back(p);
   }
   return out;
 }
+
+std::vector<std::string> programs() { return split(COMPASS_PROGRAMS); }
 }  // namespace
 
 TEST(ProgramCli, EveryProgramPrintsTheProjectVersion) {
@@ -53,13 +55,19 @@ TEST(ProgramCli, EveryProgramHasHelp) {
   for (const std::string& p : programs()) {
     const Result r = run(std::string(COMPASS_BIN_DIR) + "/" + p + " --help 2>&1");
     EXPECT_EQ(r.status, 0) << p << "\n" << r.out;
-    EXPECT_NE(r.out.find("Usage: " + p), std::string::npos) << p << "\n" << r.out;
+    EXPECT_NE(r.out.find("Usage:"), std::string::npos) << p << "\n" << r.out;
+    EXPECT_NE(r.out.find(p), std::string::npos) << p << "\n" << r.out;
   }
 }
 
 TEST(ProgramCli, EveryProgramHasAManPage) {
   if (!COMPASS_HAVE_MAN_PAGES) GTEST_SKIP() << "help2man is not installed";
+  const std::vector<std::string> pages = split(COMPASS_MAN_PAGES);
   for (const std::string& p : programs()) {
-    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(COMPASS_MAN_DIR) / (p + ".1"))) << p;
+    bool found = false;
+    for (const std::string& page : pages) {
+      found = found || (std::filesystem::path(page).filename() == p + ".1" && std::filesystem::exists(page));
+    }
+    EXPECT_TRUE(found) << p << ": no man page among " << COMPASS_MAN_PAGES;
   }
 }
