@@ -49,11 +49,12 @@ TEST(CompassCalibrateE2E, CalibratesALiveSimulatedCompassThroughCompassd) {
   const std::string config = dir + "/compassd.toml";
   // A DDS domain of its own: other tests' daemons (also "sim0") run beside this one under ctest -j.
   { std::ofstream(config) << "[commands]\nenabled = true\n[dds]\ndomain = 57\n"; }
-  const pid_t daemon = spawn({kBin + "/compassd", "--simulate", "1", "--config", config, "--hostname", "cal", "--sim-arg=--profile",
+  // Two devices, and the one to calibrate named by its name: only sim0's samples may be used.
+  const pid_t daemon = spawn({kBin + "/compassd", "--simulate", "2", "--config", config, "--hostname", "cal", "--sim-arg=--profile",
                               "--sim-arg=random", "--sim-arg=--speed", "--sim-arg=4", "--sim-arg=--seed", "--sim-arg=5"},
                              dir + "/compassd.out", dir + "/compassd.err");
   ASSERT_GT(daemon, 0);
-  const std::string cmd = kBin + "/compass-calibrate --device cal/sim0 --domain 57 --duration 40 --min-duration 25 --yes --json --plot " +
+  const std::string cmd = kBin + "/compass-calibrate --device sim0 --domain 57 --duration 40 --min-duration 25 --yes --json --plot " +
                           dir + "/plot.svg --latitude 45.75 --longitude 126.65 --height 150 2>" + dir + "/cal.err";
   FILE* p = popen(cmd.c_str(), "r");
   ASSERT_NE(p, nullptr);
