@@ -107,6 +107,12 @@ int run_thermal(const ThermalOptions& o) {
                 f.gyro[a].quadratic_t);
   }
   for (const auto& w : f.warnings) std::printf("  note: %s\n", w.c_str());
+  const fusion::ThermalFitSettings limits;  // the fit's own checks (run_thermal_calibration uses these)
+  std::printf("criteria: >= %zu rests at >= %zu temperature levels spanning >= %.0f C; residual per axis <= %.1f mg "
+              "(accelerometer), <= %.3f deg/s (gyroscope); |tempco| <= %.1f mg/C and <= %.2f deg/s/C\n",
+              limits.min_rests, limits.min_temperature_levels, limits.min_span_c, limits.max_acc_residual_m_s2 / kMg,
+              limits.max_gyro_residual_rad_s / kDps, limits.max_acc_tempco_m_s2_per_c / kMg,
+              limits.max_gyro_tempco_rad_s_per_c / kDps);
   std::printf("%s\n", f.pass ? "PASS" : "FAIL");
   for (const auto& r : f.reasons) std::printf("  %s\n", r.c_str());
   return f.pass ? 0 : 1;
