@@ -201,7 +201,9 @@ void parse_device(Reader& r, const toml::table& t, const std::string& prefix, co
             "\"" + dev.name + "\" is not a valid name (1-64 of letters, digits, '_', '-', '.')");
   }
   // Without a port the device waits for a device of its name to appear at run time (simulated).
-  if (!r.get_string(t, prefix, "port", dev.port)) {
+  const bool has_port = r.get_string(t, prefix, "port", dev.port);
+  if (!has_port) {
+    dev.port.clear();
   } else if (dev.port.rfind("tcp:", 0) == 0) {
     dev.port_kind = PortKind::kTcp;
     if (!parse_tcp_port(dev.port, dev.tcp_host, dev.tcp_port)) {
