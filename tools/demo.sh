@@ -15,7 +15,7 @@ programs=(compassd compass-sim compass-echo compass-ctl compass-calibrate compas
 
 bash tools/deps.sh
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build -j"${JOBS:-2}" --target "${programs[@]}"
+cmake --build build -j"${JOBS:-2}" --target "${programs[@]}" man-pages  # man pages: help2man from tools/deps.sh
 # The network rule: DDS stays on loopback.
 export CYCLONEDDS_URI="file://$root/deploy/cyclonedds/loopback.xml"
 
