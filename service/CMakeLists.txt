@@ -18,7 +18,9 @@ compass_warnings(compass_session)
 target_link_libraries(compass_session PUBLIC compass_service_base compass_protocol spdlog::spdlog)
 
 # The daemon: sessions + pipelines (mapping, host fusion, cross-check, publishing) + DDS commands.
-add_library(compass_daemon STATIC device_pipeline.cpp daemon.cpp simulation.cpp)
+add_library(compass_daemon STATIC device_pipeline.cpp daemon.cpp simulation.cpp
+  command_guard.cpp command_replies.cpp dds_log_sink.cpp dds_profile_check.cpp foreign_writer_watch.cpp
+  log_limiter.cpp peer_device_names.cpp)
 compass_warnings(compass_daemon)
 target_link_libraries(compass_daemon PUBLIC compass_session compass_bridge compass_fusion nlohmann_json::nlohmann_json)
 

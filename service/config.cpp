@@ -331,11 +331,20 @@ ConfigResult parse_config_text(const std::string& text, const std::string& sourc
     }
   }
   if (const auto* dds = r.get_table(root, "", "dds")) {
-    r.check_keys(*dds, "dds", {"domain", "profile"});
+    r.check_keys(*dds, "dds", {"domain", "profile", "security"});
     std::int64_t domain = 0;
     if (r.get_integer(*dds, "dds", "domain", domain, 0, 232)) cfg.dds.domain = static_cast<std::uint32_t>(domain);
     if (r.get_string(*dds, "dds", "profile", cfg.dds.profile_uri) && cfg.dds.profile_uri.empty()) {
       r.error(dds->get("profile"), "dds.profile", "empty (leave it out to use $CYCLONEDDS_URI)");
+    }
+    if (r.get_string(*dds, "dds", "security", cfg.dds.security_dir)) {
+      if (cfg.dds.security_dir.empty() || cfg.dds.security_dir.front() != '/') {
+        r.error(dds->get("security"), "dds.security",
+                "\"" + cfg.dds.security_dir + "\" is not an absolute path (a compass-pki identity directory)");
+      } else if (dds->get("profile") != nullptr) {
+        r.error(dds->get("security"), "dds.security",
+                "set together with dds.profile; the identity directory brings its own profile, keep one of them");
+      }
     }
   }
   if (const auto* loc = r.get_table(root, "", "location")) parse_location(r, *loc, cfg.location);
@@ -345,8 +354,9 @@ ConfigResult parse_config_text(const std::string& text, const std::string& sourc
     r.get_number(*cc, "cross_check", "hold_s", cfg.cross_check.hold_s, 0.0, 3600.0, "s");
   }
   if (const auto* cmd = r.get_table(root, "", "commands")) {
-    r.check_keys(*cmd, "commands", {"enabled"});
+    r.check_keys(*cmd, "commands", {"enabled", "allow_unauthenticated"});
     r.get_bool(*cmd, "commands", "enabled", cfg.commands_enabled);
+    r.get_bool(*cmd, "commands", "allow_unauthenticated", cfg.commands_allow_unauthenticated);
   }
   if (const auto* cap = r.get_table(root, "", "capture")) {
     r.check_keys(*cap, "capture", {"directory"});

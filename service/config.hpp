@@ -56,6 +56,7 @@ struct DeviceConfig {
 struct DdsConfig {
   std::uint32_t domain = 0;
   std::string profile_uri;  // Cyclone XML profile (file://...); empty = $CYCLONEDDS_URI
+  std::string security_dir;  // a compass-pki identity directory (absolute); uses its cyclonedds.xml
 };
 
 enum class LocationKind { kNone, kPosition, kDeclination };
@@ -85,6 +86,8 @@ struct Config {
   LocationConfig location;
   CrossCheckConfig cross_check;
   bool commands_enabled = false;  // accept commands from DDS programs
+  // Execute commands on a domain that is neither secured nor loopback-only (anybody on the LAN).
+  bool commands_allow_unauthenticated = false;
   std::string capture_dir = "/var/lib/compassd/capture";
   LoggingConfig logging;
 };

@@ -14,6 +14,8 @@
 #include "bridge/command_mapping.hpp"
 #include "bridge/qos_profiles.hpp"
 #include "core/estimator.hpp"
+#include "service/dds_profile_check.hpp"
+#include "service/log_limiter.hpp"
 
 namespace compass::service {
 
@@ -58,6 +60,17 @@ std::string utc_stamp() {
   std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%SZ", &tm);
   return buf;
 }
+// Requests a sender writes faster than this daemon takes them wait in the reader: a reliable
+// reader with no limit holds them all (a flood of 50,000 grew compassd by 50 MB), and a reliable
+// reader with a limit makes Cyclone's receive thread retry in a sleep loop, stalling every topic.
+// Best effort with a limit drops the excess instead (counted by Cyclone as rejected samples); on a
+// working network a legitimate request is not lost, and a client retries one that is.
+dds::Qos request_reader_qos() {
+  dds::Qos q = qp::command_reader();
+  q.best_effort();
+  dds_qset_resource_limits(q.get(), 2048, DDS_LENGTH_UNLIMITED, qp::kCommandDepth);
+  return q;
+}
 }  // namespace
 
 Daemon::Daemon(asio::io_context& io, Config config, DaemonOptions options)
@@ -75,23 +88,25 @@ bool Daemon::start() {
     ds.domain_id = static_cast<dds_domainid_t>(config_.dds.domain);
     // An explicit profile gets the process its own domain; otherwise the participant reads
     // $CYCLONEDDS_URI (main() adds the linger bound there, see linger_fragment()).
-    const std::string base = !config_.dds.profile_uri.empty() ? config_.dds.profile_uri : options_.cyclone_uri;
+    std::string base = !config_.dds.profile_uri.empty() ? config_.dds.profile_uri : options_.cyclone_uri;
+    if (!config_.dds.security_dir.empty()) base = security_profile_uri(config_.dds.security_dir);
     if (!base.empty()) ds.cyclone_config = base + "," + linger_fragment();
+    const char* env = std::getenv("CYCLONEDDS_URI");
+    assess_exposure(!base.empty() ? base : (env != nullptr ? env : ""));
     domain_ = std::make_unique<bridge::BridgeDomain>(ds);
-    command_reader_ = std::make_unique<dds::Reader<compass_msg_CommandRequest>>(
-        domain_->participant(), domain_->command_request(), qp::command_reader());
-    command_writer_ = std::make_unique<dds::Writer<compass_msg_CommandReply>>(
-        domain_->participant(), domain_->command_reply(), qp::command_writer());
-    command_listener_ = std::make_unique<dds::AsioReaderListener>(command_reader_->handle(), io_.get_executor(),
-                                                                  [this] { on_command_requests(); });
+    // Instance caps: what a peer inventing keys can make this daemon hold (see capped_reader.hpp).
+    command_reader_ = std::make_unique<CappedReader<compass_msg_CommandRequest>>(
+        domain_->participant(), domain_->command_request(), request_reader_qos(), 1024, io_.get_executor(),
+        [this] { on_command_requests(); });
+    command_writer_ = std::make_unique<CommandReplies>(*domain_);
     // Deeper than the state readers' keep-last 1: two daemons writing one device_id write one
     // instance, and the other daemon's sample must not be replaced by ours before we look.
     dds::Qos info_qos = qp::state_reader();
     info_qos.keep_last(16);
-    info_reader_ = std::make_unique<dds::Reader<compass_msg_DeviceInfo>>(domain_->participant(),
-                                                                         domain_->device_info(), info_qos);
-    info_listener_ = std::make_unique<dds::AsioReaderListener>(info_reader_->handle(), io_.get_executor(),
-                                                               [this] { on_device_infos(); });
+    info_reader_ = std::make_unique<CappedReader<compass_msg_DeviceInfo>>(
+        domain_->participant(), domain_->device_info(), info_qos, 1024, io_.get_executor(),
+        [this] { on_device_infos(); });
+    foreign_ = std::make_unique<ForeignWriterWatch>(*domain_);
   } catch (const std::exception& e) {
     spdlog::critical("DDS cannot start: {}", e.what());
     return false;
@@ -103,7 +118,8 @@ bool Daemon::start() {
   const bool watchdog = watchdog_.start();
   notifier_.ready(status_text());
   spdlog::info("compassd ready: {} device(s), commands {}, publisher {}{}", devices_.size(),
-               config_.commands_enabled ? "enabled" : "disabled", publisher_id_,
+               !config_.commands_enabled ? "disabled" : commands_trusted() ? "enabled" : "refused (unsecured LAN domain)",
+               publisher_id_,
                watchdog ? ", watchdog every " + std::to_string(watchdog_.interval().count() / 2000) + " ms" : "");
   return true;
 }
@@ -116,8 +132,9 @@ void Daemon::stop() {
   status_timer_.cancel();
   boost::system::error_code ec;
   signals_.cancel(ec);
-  command_listener_.reset();
-  info_listener_.reset();
+  command_reader_.reset();
+  info_reader_.reset();
+  foreign_.reset();
   for (auto& [name, dev] : devices_) {
     dev.session->stop();
     dev.pipeline->unregister_all();
@@ -126,9 +143,7 @@ void Daemon::stop() {
   // writers go (their linger is bounded at 50 ms so a stopped reader cannot hold us up).
   if (!devices_.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(200));
   devices_.clear();
-  command_reader_.reset();
   command_writer_.reset();
-  info_reader_.reset();
   domain_.reset();
   spdlog::info("compassd stopped");
 }
@@ -172,7 +187,7 @@ void Daemon::start_device(const DeviceConfig& config) {
   ps.cross_check = config_.cross_check;
   ps.hostname = options_.hostname;
   ps.publisher = publisher_id_;
-  ps.commands_accepted = config_.commands_enabled;
+  ps.commands_accepted = commands_executed();
   Device dev;
   try {
     dev.pipeline = std::make_unique<DevicePipeline>(*domain_, ps);
@@ -201,7 +216,8 @@ void Daemon::stop_device(const std::string& name) {
 }
 
 void Daemon::apply(const Config& next) {
-  if (next.dds.domain != config_.dds.domain || next.dds.profile_uri != config_.dds.profile_uri) {
+  if (next.dds.domain != config_.dds.domain || next.dds.profile_uri != config_.dds.profile_uri ||
+      next.dds.security_dir != config_.dds.security_dir) {
     spdlog::warn("reload: [dds] changes take effect only after a restart");
   }
   std::map<std::string, const DeviceConfig*> wanted;
@@ -213,17 +229,18 @@ void Daemon::apply(const Config& next) {
                               next.location.declination_deg != config_.location.declination_deg ||
                               next.cross_check.threshold_deg != config_.cross_check.threshold_deg ||
                               next.cross_check.hold_s != config_.cross_check.hold_s ||
-                              next.commands_enabled != config_.commands_enabled;
+                              next.commands_enabled != config_.commands_enabled ||
+                              next.commands_allow_unauthenticated != config_.commands_allow_unauthenticated;
   std::vector<std::string> to_stop;
   for (const auto& [name, dev] : devices_) {
     auto w = wanted.find(name);
     if (w == wanted.end() || !(*w->second == dev.session->config()) || shared_changed) to_stop.push_back(name);
   }
-  const std::string dds_profile = config_.dds.profile_uri;
-  const std::uint32_t dds_domain = config_.dds.domain;
+  const DdsConfig dds_config = config_.dds;
   config_ = next;
-  config_.dds.profile_uri = dds_profile;  // the participant keeps its domain
-  config_.dds.domain = dds_domain;
+  config_.dds = dds_config;  // the participant keeps its domain
+  if (config_.commands_enabled && !domain_secured_ && !domain_loopback_only_ && config_.commands_allow_unauthenticated)
+    spdlog::warn("reload: commands.allow_unauthenticated = true: anybody on this unsecured domain may command devices");
   for (const auto& name : to_stop) stop_device(name);
   for (const auto& [name, d] : wanted) {
     if (!devices_.count(name)) start_device(*d);
@@ -283,6 +300,8 @@ void Daemon::arm_status_timer() {
 
 void Daemon::on_status_tick() {
   on_device_infos();  // also catches history that arrived before the listener was attached
+  poll_foreign_writers();
+  log_held_back_summary();
   for (auto& [name, dev] : devices_) dev.pipeline->publish_status();
   const std::string text = status_text();
   if (text != last_status_text_) {
@@ -318,6 +337,7 @@ void Daemon::on_device_infos() {
   info_reader_->take_each([&](const compass_msg_DeviceInfo& info, const dds_sample_info_t& si) {
     if (!si.valid_data) return;
     if (publisher_id_ == info.publisher) return;
+    peer_names_.seen(info.device_name, info.publisher);
     for (auto& [name, dev] : devices_) {
       if (dev.session->device_id() != info.device_id) continue;
       if (!dev.pipeline->duplicate()) {
@@ -329,6 +349,15 @@ void Daemon::on_device_infos() {
       dev.pipeline->publish_status();
     }
   });
+}
+
+// A refusal costs a reply instance and a sample on the wire: a flood of bad requests would make
+// this daemon write as much as it receives. Refusals beyond the device's reply budget go
+// unanswered (the sender learns nothing it could not learn from the first ones), counted.
+void Daemon::refuse(const compass_msg_CommandRequest& request, const std::string& device_id,
+                    compass_msg_CommandResult result, const std::string& message) {
+  if (!command_guard_.admit_refusal_reply(device_id)) return;
+  answer(request, device_id, result, 0, message);
 }
 
 void Daemon::answer(const compass_msg_CommandRequest& request, const std::string& device_id,
@@ -346,30 +375,120 @@ void Daemon::answer(const compass_msg_CommandRequest& request, const std::string
   (void)command_writer_->write(reply);
 }
 
+// Another writer on one of our instances: counted in its DeviceStatus and logged once per writer;
+// nothing else (a foreign dispose is not ours to undo, nor its samples ours to correct).
+void Daemon::poll_foreign_writers() {
+  if (!foreign_) return;
+  auto own = [this](const std::string& id) {
+    for (const auto& [name, dev] : devices_) {
+      if (dev.session->device_id() == id) return true;
+    }
+    return false;
+  };
+  for (const auto& f : foreign_->poll(own)) {
+    limited_log(spdlog::level::warn, "foreign writer",
+                "device_id {}: a foreign writer {} on {} (writer {}, participant {}); compassd goes on publishing "
+                "its own samples and changes nothing on the other writer's word",
+                f.device_id, f.disposed ? "disposed or unregistered the instance" : "published samples", f.topic,
+                f.writer_guid.empty() ? "gone" : f.writer_guid, f.participant_guid);
+  }
+  for (auto& [name, dev] : devices_) dev.pipeline->set_foreign_writers(foreign_->count(dev.session->device_id()));
+}
+
+void Daemon::assess_exposure(const std::string& cyclone_config) {
+  const DdsExposure e = assess_cyclone_config(cyclone_config);
+  domain_secured_ = e.secured;
+  domain_loopback_only_ = e.loopback_only;
+  for (const auto& u : e.unreadable) spdlog::warn("DDS profile {} cannot be read to check its interfaces", u);
+  if (!config_.commands_enabled) return;
+  if (e.secured) {
+    spdlog::info("commands: DDS Security is on; every accepted command is logged with the identity that sent it");
+  } else if (e.loopback_only) {
+    spdlog::info("commands: the DDS domain is loopback-only; only programs on this machine can send them");
+  } else if (config_.commands_allow_unauthenticated) {
+    spdlog::warn("commands: executed on a LAN domain without DDS Security (commands.allow_unauthenticated = true): "
+                 "anybody on the network may reboot or reconfigure the devices");
+  } else {
+    spdlog::warn("commands: refused, the DDS domain reaches the LAN without DDS Security; set [dds] security to a "
+                 "compass-pki identity, or commands.allow_unauthenticated = true to accept anybody's");
+  }
+}
+
+Daemon::PeerCounters Daemon::peer_counters() const {
+  PeerCounters c;
+  if (command_reader_) c.request_instances_forgotten = command_reader_->forgotten_instances();
+  if (info_reader_) c.info_instances_forgotten = info_reader_->forgotten_instances();
+  if (command_writer_) c.reply_instances_unregistered = command_writer_->unregistered();
+  if (foreign_) c.foreign_instances_forgotten = foreign_->forgotten_instances();
+  c.commands = command_guard_.counters();
+  return c;
+}
+
 void Daemon::on_command_requests() {
   if (!command_reader_) return;
-  std::vector<compass_msg_CommandRequest> requests;
+  std::vector<std::pair<compass_msg_CommandRequest, dds_instance_handle_t>> requests;
+  const std::uint64_t forgotten = command_reader_->forgotten_instances();
   command_reader_->take_each([&](const compass_msg_CommandRequest& r, const dds_sample_info_t& si) {
-    if (si.valid_data) requests.push_back(r);
+    if (si.valid_data) requests.emplace_back(r, si.publication_handle);
   });
-  for (const auto& req : requests) {
+  if (command_reader_->forgotten_instances() != forgotten) {
+    limited_log(spdlog::level::warn, "request instances forgotten",
+                "command requests: {} instances (device_id, client_id) tracked, the reader was renewed to stay "
+                "bounded; {} forgotten so far",
+                command_reader_->forgotten_instances() - forgotten, command_reader_->forgotten_instances());
+  }
+  for (const auto& [req, writer] : requests) handle_command(req, writer);
+}
+
+void Daemon::handle_command(const compass_msg_CommandRequest& req, dds_instance_handle_t writer) {
+  {
     Device* dev = find_device(req.device_id);
-    if (dev == nullptr) continue;  // another daemon's device (or nobody's): not ours to answer
+    if (dev == nullptr) return;  // another daemon's device (or nobody's): not ours to answer
     const std::string device_id = dev->session->device_id();
+    // A name is only unique within one daemon's configuration; a device_id is unique on the LAN.
+    if (device_id != req.device_id && peer_names_.taken_elsewhere(req.device_id)) {
+      limited_log(spdlog::level::warn, "command ambiguous name",
+                  "command from {} for the name {} refused: another daemon has a device of that name",
+                  req.client_id, req.device_id);
+      refuse(req, device_id, compass_msg_INVALID_REQUEST, "ambiguous name; use the device_id");
+      return;
+    }
     if (!config_.commands_enabled) {
-      spdlog::warn("command from {} for {} refused: commands are disabled ([commands] enabled = false)", req.client_id,
-                   device_id);
-      answer(req, device_id, compass_msg_COMMANDS_DISABLED, 0, "commands are disabled in compassd's configuration");
-      continue;
+      limited_log(spdlog::level::warn, "command disabled",
+                  "command from {} for {} refused: commands are disabled ([commands] enabled = false)", req.client_id,
+                  device_id);
+      refuse(req, device_id, compass_msg_COMMANDS_DISABLED, "commands are disabled in compassd's configuration");
+      return;
+    }
+    if (!commands_trusted()) {
+      limited_log(spdlog::level::warn, "command unauthenticated",
+                  "command from {} for {} refused: the domain reaches the LAN without DDS Security", req.client_id,
+                  device_id);
+      refuse(req, device_id, compass_msg_COMMANDS_DISABLED,
+             "commands need DDS Security on a LAN domain ([dds] security, or commands.allow_unauthenticated)");
+      return;
+    }
+    const CommandVerdict verdict = command_guard_.admit(req.client_id, device_id);
+    if (verdict != CommandVerdict::kAccept) {
+      const bool by_client = verdict == CommandVerdict::kClientOverBudget;
+      const auto& l = command_guard_.limits();
+      const std::string why =
+          by_client ? fmt::format("rate limited: at most {} commands/s per client (burst {})", l.per_client_hz,
+                                  l.per_client_burst)
+                    : fmt::format("rate limited: at most {} commands/s per device from all clients (burst {})",
+                                  l.per_device_hz, l.per_device_burst);
+      limited_log(spdlog::level::warn, by_client ? "command client budget" : "command device budget",
+                  "command from {} for {} refused: {}", req.client_id, device_id, why);
+      refuse(req, device_id, compass_msg_INVALID_REQUEST, why);
+      return;
     }
     protocol::Message m{};
     std::string invalid;
     switch (req.kind) {
       case compass_msg_GET_INFO: m = protocol::make_message(protocol::GetInfo{}); break;
       case compass_msg_SET_RATES: {
-        for (double hz : {req.imu_rate_hz, req.mag_rate_hz, req.attitude_rate_hz, req.environment_rate_hz, req.status_rate_hz}) {
-          if (!std::isfinite(hz) || hz < 0.0 || hz > 655.35) invalid = "rates must be 0..655.35 Hz";
-        }
+        invalid = rates_refusal(req.imu_rate_hz, req.mag_rate_hz, req.attitude_rate_hz, req.environment_rate_hz,
+                                req.status_rate_hz);
         protocol::SetRates sr{};
         sr.rates = {centi_hz(req.imu_rate_hz), centi_hz(req.mag_rate_hz), centi_hz(req.attitude_rate_hz),
                     centi_hz(req.environment_rate_hz), centi_hz(req.status_rate_hz), 5000};
@@ -421,12 +540,17 @@ void Daemon::on_command_requests() {
       default: invalid = "unknown command kind " + std::to_string(static_cast<int>(req.kind));
     }
     if (!invalid.empty()) {
-      spdlog::warn("command from {} for {} refused: {}", req.client_id, device_id, invalid);
-      answer(req, device_id, compass_msg_INVALID_REQUEST, 0, invalid);
-      continue;
+      limited_log(spdlog::level::warn, "command invalid", "command from {} for {} refused: {}", req.client_id,
+                  device_id, invalid);
+      refuse(req, device_id, compass_msg_INVALID_REQUEST, invalid);
+      return;
     }
-    spdlog::info("command {} from {} for {}", protocol::message_type_name(m.type()), req.client_id, device_id);
-    dev->session->send_command(m, [this, req, device_id](const CommandResult& r) {
+    // Accepted commands are within their budget, so each gets its line: who, what, and (below) the result.
+    const std::string sender =
+        describe_sender(writer_identity(command_reader_->handle(), writer), req.client_id, domain_secured_);
+    const std::string what = protocol::message_type_name(m.type());
+    spdlog::info("command {} #{} from {} for {}", what, req.request_id, sender, device_id);
+    dev->session->send_command(m, [this, req, device_id, sender, what](const CommandResult& r) {
       const compass_msg_CommandResult result = r.outcome == CommandOutcome::kAck    ? compass_msg_ACK
                                                : r.outcome == CommandOutcome::kNack ? compass_msg_NACK
                                                : r.outcome == CommandOutcome::kTimeout ? compass_msg_TIMEOUT
@@ -434,6 +558,7 @@ void Daemon::on_command_requests() {
       const std::uint8_t code = r.outcome == CommandOutcome::kNack ? static_cast<std::uint8_t>(r.device_code) : 0;
       std::string text = outcome_text(r.outcome);
       if (r.outcome == CommandOutcome::kNack) text += " (device result code " + std::to_string(code) + ")";
+      spdlog::info("command {} #{} from {} for {}: {}", what, req.request_id, sender, device_id, text);
       answer(req, device_id, result, code, text);
     });
   }

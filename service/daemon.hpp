@@ -17,9 +17,14 @@
 #include "bridge/dds/asio_listener.hpp"
 #include "bridge/dds/reader.hpp"
 #include "bridge/dds/writer.hpp"
+#include "service/capped_reader.hpp"
+#include "service/command_guard.hpp"
+#include "service/command_replies.hpp"
 #include "service/config.hpp"
 #include "service/device_pipeline.hpp"
 #include "service/device_session.hpp"
+#include "service/foreign_writer_watch.hpp"
+#include "service/peer_device_names.hpp"
 #include "service/systemd_notify.hpp"
 
 namespace compass::service {
@@ -55,6 +60,20 @@ class Daemon {
   const DevicePipeline* device(const std::string& name) const;
   std::string status_text() const;
   std::uint64_t reloads() const { return reloads_; }
+  // Executes commands at all: enabled, and the domain secured or loopback-only or explicitly allowed.
+  bool commands_executed() const { return config_.commands_enabled && commands_trusted(); }
+  bool commands_trusted() const {
+    return domain_secured_ || domain_loopback_only_ || config_.commands_allow_unauthenticated;
+  }
+  // What peers made the daemon forget to stay bounded, and commands refused for their budget.
+  struct PeerCounters {
+    std::uint64_t request_instances_forgotten = 0;
+    std::uint64_t info_instances_forgotten = 0;
+    std::uint64_t reply_instances_unregistered = 0;
+    std::uint64_t foreign_instances_forgotten = 0;
+    CommandGuardCounters commands;
+  };
+  PeerCounters peer_counters() const;
 
  private:
   struct Device {
@@ -69,6 +88,11 @@ class Daemon {
   void on_status_tick();
   void on_command_requests();
   void on_device_infos();
+  void poll_foreign_writers();
+  void handle_command(const compass_msg_CommandRequest& req, dds_instance_handle_t writer);
+  void assess_exposure(const std::string& cyclone_config);
+  void refuse(const compass_msg_CommandRequest& request, const std::string& device_id,
+              compass_msg_CommandResult result, const std::string& message);
   void answer(const compass_msg_CommandRequest& request, const std::string& device_id,
               compass_msg_CommandResult result, std::uint8_t device_code, const std::string& message);
   Device* find_device(const std::string& id_or_name);
@@ -80,11 +104,15 @@ class Daemon {
   std::string publisher_id_;  // "<hostname>:<pid>"
   std::vector<DeviceConfig> extra_devices_;
   std::unique_ptr<bridge::BridgeDomain> domain_;
-  std::unique_ptr<dds::Reader<compass_msg_CommandRequest>> command_reader_;
-  std::unique_ptr<dds::Writer<compass_msg_CommandReply>> command_writer_;
-  std::unique_ptr<dds::AsioReaderListener> command_listener_;
-  std::unique_ptr<dds::Reader<compass_msg_DeviceInfo>> info_reader_;
-  std::unique_ptr<dds::AsioReaderListener> info_listener_;
+  // Bounded against peers inventing keys (see capped_reader.hpp, command_replies.hpp).
+  std::unique_ptr<CappedReader<compass_msg_CommandRequest>> command_reader_;
+  std::unique_ptr<CommandReplies> command_writer_;
+  std::unique_ptr<CappedReader<compass_msg_DeviceInfo>> info_reader_;
+  std::unique_ptr<ForeignWriterWatch> foreign_;
+  CommandGuard command_guard_;
+  PeerDeviceNames peer_names_;
+  bool domain_secured_ = false;    // the profile has a DDS Security section
+  bool domain_loopback_only_ = false;  // every interface in the profile is loopback
   std::map<std::string, Device> devices_;  // by name
   boost::asio::signal_set signals_;
   boost::asio::steady_timer status_timer_;

@@ -251,6 +251,7 @@ compass_msg_DeviceStatus DevicePipeline::build_status() const {
   copy_string(st.port, settings_.device.port);
   st.duplicate_device_id = duplicate_;
   st.commands_accepted = settings_.commands_accepted;
+  st.foreign_writers = foreign_writers_;
   st.divergence_deg = cross_check_.state().divergence_deg;
   st.divergence_warning = cross_check_.state().warning;
   if (!session_) return st;

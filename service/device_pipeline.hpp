@@ -52,6 +52,8 @@ class DevicePipeline : public SessionSink {
   compass_msg_DeviceStatus build_status() const;
   void set_duplicate(bool duplicate) { duplicate_ = duplicate; }
   bool duplicate() const { return duplicate_; }
+  // Other writers seen on this device's instances (the daemon's ForeignWriterWatch counts them).
+  void set_foreign_writers(std::uint32_t n) { foreign_writers_ = n; }
   // Unregisters every instance (clean stop or removal).
   void unregister_all() { publisher_.unregister_all(); }
 
@@ -79,6 +81,7 @@ class DevicePipeline : public SessionSink {
   std::uint64_t last_host_publish_us_ = 0;
   std::uint64_t host_period_us_ = 10'000;
   bool duplicate_ = false;
+  std::uint32_t foreign_writers_ = 0;
   protocol::DecoderCounters logged_{};  // counters at the last error log
   std::uint32_t logged_kinds_ = 0;      // error kinds already logged at warning level
   bool retrying_ = false;  // reopen attempts are under way: log them quietly

@@ -12,6 +12,8 @@
 
 #include "service/config.hpp"
 #include "service/daemon.hpp"
+#include "service/dds_log_sink.hpp"
+#include "service/dds_profile_check.hpp"
 #include "service/simulation.hpp"
 
 namespace fs = std::filesystem;
@@ -95,32 +97,28 @@ int main(int argc, char** argv) {
   spdlog::set_pattern(std::getenv("JOURNAL_STREAM") ? "%l: %v" : "%Y-%m-%d %H:%M:%S.%e %l: %v");
   spdlog::set_level(spdlog::level::from_str(log_level.empty() ? config.logging.level : log_level));
 
+  install_dds_log_sink();
   DaemonOptions opts;
   opts.config_path = config_path;
   opts.hostname = hostname;
-  if (simulate > 0 && config.dds.profile_uri.empty()) {
+  const bool own_profile = !config.dds.profile_uri.empty() || !config.dds.security_dir.empty();
+  if (!own_profile) {
+    // Like gpsd: without being told otherwise, serve this machine only. Cyclone's built-in default
+    // would use every interface with multicast discovery.
     const char* env = std::getenv("CYCLONEDDS_URI");
     if (env != nullptr && *env != '\0') {
       opts.cyclone_uri = env;
     } else {
       opts.cyclone_uri = find_loopback_profile();
-      if (opts.cyclone_uri.empty()) {
-        spdlog::critical("--simulate: no $CYCLONEDDS_URI and no deploy/cyclonedds/loopback.xml found; "
-                         "refusing to use Cyclone's built-in default (it would use the real network)");
-        return 1;
-      }
+      if (opts.cyclone_uri.empty()) opts.cyclone_uri = inline_loopback_profile();
       setenv("CYCLONEDDS_URI", opts.cyclone_uri.c_str(), 1);
+      spdlog::info("DDS on loopback only (no [dds] profile or security and no $CYCLONEDDS_URI): to serve the LAN, "
+                   "set [dds] security = \"/etc/compassd/pki/NAME\" (an identity made with compass-pki), or "
+                   "[dds] profile = \"file:///usr/share/compassd/cyclonedds/lan.xml\" for an unsecured LAN");
     }
     spdlog::info("DDS profile {}", opts.cyclone_uri);
-  } else if (config.dds.profile_uri.empty() && std::getenv("CYCLONEDDS_URI") == nullptr) {
-    spdlog::warn("no [dds] profile and no $CYCLONEDDS_URI: Cyclone DDS uses its built-in defaults");
   }
 
-  if (config.dds.profile_uri.empty() && opts.cyclone_uri.empty()) {
-    const char* env = std::getenv("CYCLONEDDS_URI");
-    const std::string uri = (env != nullptr && *env != '\0') ? std::string(env) + "," + linger_fragment() : linger_fragment();
-    setenv("CYCLONEDDS_URI", uri.c_str(), 1);
-  }
   boost::asio::io_context io;
   Daemon daemon(io, config, opts);
   if (!daemon.start()) return 1;

@@ -1,0 +1,36 @@
+// dds_set_log_sink into spdlog, rate-limited.
+#include "service/dds_log_sink.hpp"
+
+#include <dds/dds.h>
+#include <dds/ddsrt/log.h>
+
+#include <string>
+#include <string_view>
+
+#include "service/log_limiter.hpp"
+
+namespace compass::service {
+
+namespace {
+spdlog::level::level_enum level_of(uint32_t priority) {
+  if (priority & (DDS_LC_FATAL | DDS_LC_ERROR)) return spdlog::level::err;
+  if (priority & DDS_LC_WARNING) return spdlog::level::warn;
+  if (priority & DDS_LC_INFO) return spdlog::level::info;
+  return spdlog::level::debug;
+}
+
+void sink(void*, const dds_log_data_t* data) {
+  if (data == nullptr || data->message == nullptr) return;
+  std::string_view text(data->message, data->size);
+  // The message starts with Cyclone's own header (time, thread): spdlog adds its own.
+  if (data->hdrsize <= text.size()) text.remove_prefix(data->hdrsize);
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.remove_suffix(1);
+  if (text.empty()) return;
+  const std::string kind = std::string("cyclone:") + (data->file ? data->file : "?") + ":" + std::to_string(data->line);
+  limited_log(level_of(data->priority), kind, "cyclone dds: {}", text);
+}
+}  // namespace
+
+void install_dds_log_sink() { dds_set_log_sink(&sink, nullptr); }
+
+}  // namespace compass::service
