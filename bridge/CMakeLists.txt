@@ -7,6 +7,7 @@ add_library(compass_bridge STATIC
   command_mapping.cpp
   device_publisher.cpp
   duplicate_watch.cpp
+  identity_partition.cpp
   link_decoder.cpp
   qos_profiles.cpp
   ros2_twins.cpp

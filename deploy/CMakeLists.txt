@@ -1,5 +1,5 @@
 # deploy: what `cmake --install` puts where Debian expects it (merged /usr, prefix /usr):
-#   /usr/bin/compassd, compass-*                  executables
+#   /usr/bin/compassd, compass-*                  executables (compass-pki: a script over openssl)
 #   /usr/lib/systemd/system/compassd.service      unit (paths filled in for the install prefix)
 #   /usr/lib/sysusers.d/compassd.conf             the compassd user, in dialout
 #   /usr/lib/udev/rules.d/70-compassd.rules       stable /dev/compass/... names, ModemManager off
@@ -19,6 +19,10 @@ foreach(program IN LISTS compass_programs)
   endif()
 endforeach()
 
+# compass-pki (the DDS Security keystore tool, a script over openssl) beside the programs, in the
+# build tree too so that tests run it from build/bin like the others.
+install(PROGRAMS compass-pki DESTINATION ${CMAKE_INSTALL_BINDIR})
+configure_file(compass-pki ${CMAKE_BINARY_DIR}/bin/compass-pki COPYONLY)
 install(FILES sysusers.d/compassd.conf DESTINATION lib/sysusers.d)
 install(FILES udev/70-compassd.rules DESTINATION lib/udev/rules.d)
 install(FILES cyclonedds/lan.xml cyclonedds/loopback.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/compassd/cyclonedds)

@@ -69,6 +69,10 @@ dds::Qos request_reader_qos() {
   dds::Qos q = qp::command_reader();
   q.best_effort();
   dds_qset_resource_limits(q.get(), 2048, DDS_LENGTH_UNLIMITED, qp::kCommandDepth);
+  // The default partition (plain and loopback domains) and every identity's own partition "id.NAME"
+  // (secured domains: an operator may write commands only there, so it names the sender).
+  const char* partitions[] = {"", "id.*"};
+  dds_qset_partition(q.get(), 2, partitions);
   return q;
 }
 }  // namespace

@@ -18,6 +18,7 @@
 #include "bridge/fusion/calibration_wire.hpp"
 #include "bridge/dds/reader.hpp"
 #include "bridge/dds/waitset.hpp"
+#include "bridge/identity_partition.hpp"
 #include "bridge/qos_profiles.hpp"
 
 namespace compass::calibrate {
@@ -195,7 +196,10 @@ std::string apply_over_dds(const DdsCollectSettings& s, const std::string& devic
     bridge::BridgeDomain domain(ds);
     namespace qp = bridge::qos_profiles;
     dds::Reader<compass_msg_CommandReply> replies(domain.participant(), domain.command_reply(), qp::command_reader());
-    dds::Writer<compass_msg_CommandRequest> requests(domain.participant(), domain.command_request(), qp::command_writer());
+    // On a secured domain: the partition of this program's identity (see identity_partition.hpp).
+    compass::dds::Qos command_writer_qos = qp::command_writer();
+    compass::bridge::apply_identity_partition(command_writer_qos);
+    dds::Writer<compass_msg_CommandRequest> requests(domain.participant(), domain.command_request(), command_writer_qos);
     dds::Reader<compass_msg_Calibration> cal(domain.participant(), domain.calibration(), qp::state_reader());
     dds::Reader<compass_msg_DeviceInfo> info(domain.participant(), domain.device_info(), qp::state_reader());
     const auto match_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);

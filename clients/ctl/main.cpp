@@ -14,6 +14,7 @@
 #include "bridge/bridge_domain.hpp"
 #include "bridge/dds/reader.hpp"
 #include "bridge/dds/writer.hpp"
+#include "bridge/identity_partition.hpp"
 #include "bridge/qos_profiles.hpp"
 
 namespace qp = compass::bridge::qos_profiles;
@@ -112,7 +113,10 @@ int main(int argc, char** argv) {
     ds.domain_id = static_cast<dds_domainid_t>(domain);
     compass::bridge::BridgeDomain dom(ds);
     compass::dds::Reader<compass_msg_CommandReply> replies(dom.participant(), dom.command_reply(), qp::command_reader());
-    compass::dds::Writer<compass_msg_CommandRequest> requests(dom.participant(), dom.command_request(), qp::command_writer());
+    // On a secured domain: the partition of this program's identity (see identity_partition.hpp).
+    compass::dds::Qos command_writer_qos = qp::command_writer();
+    compass::bridge::apply_identity_partition(command_writer_qos);
+    compass::dds::Writer<compass_msg_CommandRequest> requests(dom.participant(), dom.command_request(), command_writer_qos);
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     while (requests.matched_readers() == 0 || replies.matched_writers() == 0) {
       if (std::chrono::steady_clock::now() > deadline) {
@@ -146,6 +150,10 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "compass-ctl: DDS: " << e.what() << "\n";
+    if (std::string(e.what()).find("command_request: Not Allowed By Security") != std::string::npos) {
+      std::cerr << "compass-ctl: the identity of this profile may not send commands (only an operator may, in its "
+                   "partition id.NAME): ask for an operator identity (compass-pki issue DIR NAME --role operator)\n";
+    }
     return 2;
   }
 }
