@@ -22,8 +22,13 @@ spdlog::level::level_enum level_of(uint32_t priority) {
 void sink(void*, const dds_log_data_t* data) {
   if (data == nullptr || data->message == nullptr) return;
   std::string_view text(data->message, data->size);
-  // The message starts with Cyclone's own header (time, thread): spdlog adds its own.
-  if (data->hdrsize <= text.size()) text.remove_prefix(data->hdrsize);
+  // A message may start with Cyclone's own header ("1797488847.379830 [0] thread: "): spdlog
+  // adds its own time. (hdrsize does not always describe what the message holds.)
+  if (!text.empty() && text.front() >= '0' && text.front() <= '9') {
+    const std::size_t bracket = text.find(" [");
+    const std::size_t colon = text.find(": ", bracket == std::string_view::npos ? 0 : bracket);
+    if (bracket != std::string_view::npos && colon != std::string_view::npos && bracket < 24) text.remove_prefix(colon + 2);
+  }
   while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.remove_suffix(1);
   if (text.empty()) return;
   const std::string kind = std::string("cyclone:") + (data->file ? data->file : "?") + ":" + std::to_string(data->line);

@@ -4,13 +4,18 @@
 // device is refused, other daemons' names lapse, and a Cyclone profile is told apart as
 // loopback-only or secured.
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ostream_sink.h>
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+
+#include "bridge/bridge_domain.hpp"
 
 #include "service/bounded_map.hpp"
 #include "service/command_guard.hpp"
 #include "service/config.hpp"
+#include "service/dds_log_sink.hpp"
 #include "service/dds_profile_check.hpp"
 #include "service/log_limiter.hpp"
 #include "service/peer_device_names.hpp"
@@ -165,4 +170,28 @@ TEST(Config, SecurityDirectoryAndUnauthenticatedCommands) {
   auto relative = parse_config_text("[dds]\nsecurity = \"pki/bow\"\n", "t.toml", "h");
   ASSERT_EQ(relative.errors.size(), 1u);
   EXPECT_NE(relative.errors[0].find("not an absolute path"), std::string::npos) << relative.errors[0];
+}
+
+TEST(DdsLogSink, CycloneWarningsGoThroughSpdlogWithoutItsHeader) {
+  auto stream = std::make_shared<std::ostringstream>();
+  auto sink = std::make_shared<spdlog::sinks::ostream_sink_mt>(*stream);
+  auto previous = spdlog::default_logger();
+  spdlog::set_default_logger(std::make_shared<spdlog::logger>("capture", sink));
+  spdlog::set_pattern("%v");
+  install_dds_log_sink();
+  {
+    // A deprecated element makes Cyclone warn while it reads the configuration (loopback only).
+    compass::bridge::BridgeDomainSettings s;
+    s.domain_id = static_cast<dds_domainid_t>(20 + getpid() % 200);
+    s.cyclone_config =
+        "<General><NetworkInterfaceAddress>127.0.0.1</NetworkInterfaceAddress><AllowMulticast>false</AllowMulticast>"
+        "</General><Discovery><ParticipantIndex>auto</ParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers>"
+        "</Discovery>";
+    compass::bridge::BridgeDomain domain(s);
+  }
+  spdlog::set_default_logger(previous);
+  const std::string text = stream->str();
+  EXPECT_NE(text.find("cyclone dds: "), std::string::npos) << text;
+  EXPECT_NE(text.find("'NetworkInterfaceAddress': deprecated element"), std::string::npos) << text;
+  EXPECT_EQ(text.find("cyclone dds: config: //CycloneDDS/Domain/General"), 0u) << "Cyclone's header kept: " << text;
 }
