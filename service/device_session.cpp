@@ -182,6 +182,9 @@ void DeviceSession::on_frame(const Message& m, std::int64_t host_ns) {
   const auto type = m.type();
   if (static_cast<std::uint8_t>(type) >= 0x80) return;  // host → device type echoed back: not ours to take
   last_valid_frame_ = Clock::now();
+  const bool stream = type == MessageType::kRawImu || type == MessageType::kRawMag || type == MessageType::kAttitude ||
+                      type == MessageType::kEnvironment || type == MessageType::kStatus;
+  if (stream) last_stream_frame_ = last_valid_frame_;
   if ((m.header.flags & protocol::kHeaderFlagSeqRestart) != 0 && info_) {
     ++counters_.device_reboots;
     unwrapper_.reset();
@@ -197,7 +200,7 @@ void DeviceSession::on_frame(const Message& m, std::int64_t host_ns) {
   clock_.on_arrival(device_us, host_ns);
   if (type == MessageType::kDeviceInfo) on_device_info(m);
   if (type == MessageType::kAck || type == MessageType::kNack || type == MessageType::kTimeSyncReply) on_reply(m, host_ns);
-  if (state_ == LinkState::kStale) set_state(LinkState::kStreaming, "frames again");
+  if (state_ == LinkState::kStale && stream) set_state(LinkState::kStreaming, "stream frames again");
   if (!info_ || state_ == LinkState::kIncompatible) {
     ++counters_.messages_before_info;
     return;
@@ -234,6 +237,7 @@ void DeviceSession::on_device_info(const Message& m) {
     }
   }
   if (state_ == LinkState::kHandshake || state_ == LinkState::kIncompatible) {
+    last_stream_frame_ = Clock::now();  // the streams get their STALE timeout from now
     push_configuration();
     set_state(LinkState::kStreaming, "DEVICE_INFO: firmware " + std::to_string(info.fw_major) + "." +
                                          std::to_string(info.fw_minor) + "." + std::to_string(info.fw_patch) +
@@ -332,6 +336,23 @@ void DeviceSession::send_command(Message command, CommandCallback done) {
     return;
   }
   ++counters_.commands_sent;
+  if (const auto* sr = command.get<protocol::SetRates>()) {
+    // Once the device accepts new rates, STALE follows the slowest of them.
+    const protocol::Rates r = sr->rates;
+    done = [this, r, done = std::move(done)](const CommandResult& res) {
+      if (res.outcome == CommandOutcome::kAck) {
+        double slowest_s = 0.0;
+        for (std::uint16_t chz : {r.imu_rate_chz, r.mag_rate_chz, r.attitude_rate_chz, r.environment_rate_chz,
+                                  r.status_rate_chz}) {
+          if (chz > 0) slowest_s = std::max(slowest_s, 100.0 / chz);
+        }
+        const auto slowest = std::chrono::milliseconds(static_cast<std::int64_t>(std::ceil(3000.0 * slowest_s)));
+        stale_timeout_ = std::max(settings_.min_stale, slowest);
+        last_stream_frame_ = Clock::now();
+      }
+      if (done) done(res);
+    };
+  }
   pending_[seq] = Pending{command.type(), Clock::now() + settings_.command_timeout, std::move(done)};
 }
 
@@ -387,8 +408,11 @@ void DeviceSession::tick() {
   }
   if (state_ == LinkState::kHandshake && now - last_get_info_ >= settings_.handshake_retry) send_get_info();
   if (state_ == LinkState::kIncompatible && now - last_get_info_ >= 5 * settings_.handshake_retry) send_get_info();
-  if (state_ == LinkState::kStreaming && now - last_valid_frame_ >= stale_timeout_) {
-    set_state(LinkState::kStale, "no valid frame for " + std::to_string(stale_timeout_.count()) + " ms");
+  if (state_ == LinkState::kStreaming && now - last_stream_frame_ >= stale_timeout_) {
+    set_state(LinkState::kStale, now - last_valid_frame_ >= stale_timeout_
+                                     ? "no valid frame for " + std::to_string(stale_timeout_.count()) + " ms"
+                                     : "no frame of the streams asked for (attitude, raw, environment, status) for " +
+                                           std::to_string(stale_timeout_.count()) + " ms");
   }
   if (state_ == LinkState::kStreaming && now - last_time_sync_ >= settings_.time_sync_period) send_time_sync();
   if (now - load_window_start_ >= std::chrono::seconds(1)) {

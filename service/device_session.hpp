@@ -4,7 +4,8 @@
 // it decodes goes to a SessionSink, so it is tested against a pty with a fake device.
 //
 // States: OPENING (an open is under way) → HANDSHAKE (open, waiting for DEVICE_INFO) → STREAMING;
-// STREAMING → STALE when no valid frame arrived for max(1 s, 3 × the slowest configured period),
+// STREAMING → STALE when no stream frame (attitude, raw, environment, status; not replies or
+// DEVICE_INFO) arrived for max(1 s, 3 × the slowest period in force: configured, or set by a command),
 // back on the next valid frame; any read error (EOF, EIO, ENXIO) → DISCONNECTED at once, then
 // OPENING again after the backoff; INCOMPATIBLE when the device speaks another major version.
 // Everything runs on the io_context's thread; nothing blocks.
@@ -147,6 +148,9 @@ class DeviceSession : public std::enable_shared_from_this<DeviceSession> {
   std::string last_error_;
   std::chrono::milliseconds stale_timeout_{1000};
   std::chrono::steady_clock::time_point last_valid_frame_{};
+  // The last frame of a stream the device was asked for (attitude, raw, environment, status):
+  // replies and DEVICE_INFO alone do not keep a device STREAMING.
+  std::chrono::steady_clock::time_point last_stream_frame_{};
   std::chrono::steady_clock::time_point last_get_info_{};
   std::chrono::steady_clock::time_point last_time_sync_{};
   std::chrono::steady_clock::time_point load_window_start_{};

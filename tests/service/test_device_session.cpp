@@ -330,3 +330,42 @@ TEST(DeviceSession, ASilentDeviceNeverDelaysAnother) {
   session_a->stop();
   session_b->stop();
 }
+
+// A device that answers (ACKs, DEVICE_INFO) but sends none of the streams it was asked for is not
+// STREAMING; accepted new rates move the STALE timeout to the slowest of them.
+TEST(DeviceSession, RepliesAloneDoNotKeepADeviceStreaming) {
+  asio::io_context io;
+  PtyPair pty;
+  FakeDevice dev(io, pty.master());
+  RecordingSink sink;
+  auto s = settings_for(pty.slave_path());
+  s.device.rates.status_hz = 2.0;  // stale after 1.5 s
+  auto session = DeviceSession::create(io, s, sink);
+  session->start();
+  ASSERT_TRUE(run_until(io, [&] { return session->state() == LinkState::kStreaming; }, 3s));
+  // No stream(): only replies come, one GET_INFO (ACK + DEVICE_INFO) every 100 ms.
+  std::size_t acks = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto next = t0;
+  ASSERT_TRUE(run_until(io, [&] {
+    if (std::chrono::steady_clock::now() >= next) {
+      next += 100ms;
+      session->send_command(protocol::make_message(protocol::GetInfo{}), [&](const CommandResult& r) {
+        acks += r.outcome == CommandOutcome::kAck;
+      });
+    }
+    return session->state() == LinkState::kStale;
+  }, 4s));
+  EXPECT_GE(std::chrono::steady_clock::now() - t0, 1300ms);
+  EXPECT_GT(acks, 5u) << "the device was answering all along";
+
+  protocol::SetRates sr{};
+  sr.rates.status_rate_chz = 20;  // 0.2 Hz: one status every 5 s, stale after 15 s
+  bool acked = false;
+  session->send_command(protocol::make_message(sr), [&](const CommandResult& r) { acked = r.outcome == CommandOutcome::kAck; });
+  ASSERT_TRUE(run_until(io, [&] { return acked; }, 2s));
+  EXPECT_EQ(session->stale_timeout(), 15000ms);
+  dev.stream(10ms);
+  ASSERT_TRUE(run_until(io, [&] { return session->state() == LinkState::kStreaming; }, 2s));
+  session->stop();
+}
