@@ -6,7 +6,9 @@
 #   an operator's command is ACKed and compassd logs the operator's identity;
 #   an unauthenticated participant (plain LAN profile) receives nothing and its command reaches no one;
 #   an identity from another CA and an expired one receive nothing;
-#   no line of Cyclone's reaches stderr around compassd's logging.
+#   no line of Cyclone's reaches stderr around compassd's logging;
+#   a capture of the secured traffic (tshark) holds no device_id in clear and no DATA of a user
+#   writer, where the same checks on an unsecured daemon's traffic find both.
 # Usage: test_secure_lan.sh BIN_DIR SOURCE_DIR. Exit 77 (skipped) when namespaces cannot be made.
 set -uo pipefail
 BIN=$1
@@ -25,9 +27,10 @@ check() {  # description, then a command that must succeed
 }
 cleanup() {
   [[ -n ${DAEMON:-} ]] && kill "$DAEMON" 2>/dev/null && wait "$DAEMON" 2>/dev/null
+  [[ -n ${CAPTURE:-} ]] && kill "$CAPTURE" 2>/dev/null
   [[ -n ${CLIENT_NS:-} ]] && kill "$CLIENT_NS" 2>/dev/null
   ip link del va 2>/dev/null
-  rm -rf "$WORK"
+  [[ -n ${KEEP_WORK:-} ]] || rm -rf "$WORK"
 }
 trap cleanup EXIT
 
@@ -67,6 +70,12 @@ security = "$K/bow"
 [commands]
 enabled = true
 CFG
+# Everything on the wire from here to the operator's reboot is captured (tshark, when installed).
+if command -v tshark >/dev/null; then
+  tshark -i va -w "$WORK/secured.pcap" -q >/dev/null 2>&1 &
+  CAPTURE=$!
+  for _ in $(seq 100); do [[ -s $WORK/secured.pcap ]] && break; sleep 0.05; done
+fi
 "$BIN/compassd" --simulate 1 --hostname shipa --config "$WORK/compassd.toml" >"$WORK/compassd.log" 2>&1 &
 DAEMON=$!
 uri() { echo "file://$1/cyclonedds.xml"; }
@@ -76,6 +85,13 @@ echo_attitude() {  # profile uri, timeout: prints what compass-echo got
 }
 check "a viewer on the other host reads attitude" \
   bash -c "$(declare -f on_b echo_attitude); CLIENT_NS=$CLIENT_NS BIN=$BIN; echo_attitude '$(uri "$K/watcher")' 20 | grep -q '\"device_id\":\"shipa/sim0\"'"
+
+out=$(on_b env CYCLONEDDS_URI="$(uri "$K/watcher")" "$BIN/compass-ctl" -d shipa/sim0 --timeout 5 reboot 2>&1)
+check "a viewer cannot command, and compass-ctl says why" bash -c "grep -q 'may not send commands' <<<'$out'"
+out=$(on_b env CYCLONEDDS_URI="$(uri "$K/alice")" "$BIN/compass-ctl" -d shipa/sim0 --timeout 15 reboot 2>&1)
+check "an operator's reboot is ACKed ($out)" bash -c "grep -q 'ACK' <<<'$out'"
+# The capture holds the secured participants' traffic only (a stranger's own packets are in clear).
+if [[ -n ${CAPTURE:-} ]]; then kill "$CAPTURE"; wait "$CAPTURE" 2>/dev/null; fi
 
 plain="file://$SRC/deploy/cyclonedds/lan.xml"
 out=$(echo_attitude "$plain" 8)
@@ -87,10 +103,6 @@ check "an identity of another CA receives no sample" bash -c "! grep -q shipa <<
 out=$(echo_attitude "$(uri "$K/lapsed")" 8)
 check "an expired identity receives no sample" bash -c "! grep -q shipa <<<'$out'"
 
-out=$(on_b env CYCLONEDDS_URI="$(uri "$K/watcher")" "$BIN/compass-ctl" -d shipa/sim0 --timeout 5 reboot 2>&1)
-check "a viewer cannot command, and compass-ctl says why" bash -c "grep -q 'may not send commands' <<<'$out'"
-out=$(on_b env CYCLONEDDS_URI="$(uri "$K/alice")" "$BIN/compass-ctl" -d shipa/sim0 --timeout 15 reboot 2>&1)
-check "an operator's reboot is ACKed ($out)" bash -c "grep -q 'ACK' <<<'$out'"
 sleep 0.5
 log=$(cat "$WORK/compassd.log")
 check "compassd logs the operator's identity with the command and its result" \
@@ -99,6 +111,38 @@ check "compassd executed no command but alice's" bash -c "[[ \$(grep -c 'from id
 check "no line of Cyclone's went around compassd's log (each carries compassd's prefix)" \
   bash -c "! grep -qE '^[0-9]+\.[0-9]+ \[[0-9]*\] ' <<<\"\$1\"" _ "$log"
 check "compassd still running" kill -0 "$DAEMON"
+
+# DATA submessages written by user (not builtin) writers, as tshark decodes them: entity ids whose
+# kind byte lacks the builtin bits 0xc0.
+user_data() {
+  local n=0 id
+  for id in $(tshark -r "$1" -Y 'rtps.sm.id == 0x15' -T fields -e rtps.sm.wrEntityId 2>/dev/null | tr ',' ' '); do
+    (( (id & 0xc0) != 0xc0 )) && n=$((n + 1))
+  done
+  echo $n
+}
+if [[ -n ${CAPTURE:-} ]]; then
+  kill "$DAEMON"; wait "$DAEMON" 2>/dev/null; DAEMON=
+  check "the secured capture holds traffic" bash -c "(( \$(tshark -r '$WORK/secured.pcap' 2>/dev/null | wc -l) > 100 ))"
+  # (Topic names do appear: the handshake carries each side's permissions document in clear.)
+  check "the secured capture holds no device_id in clear" bash -c "! grep -aq 'shipa/sim0' '$WORK/secured.pcap'"
+  check "the secured capture holds no DATA of a user writer (only builtin discovery)" \
+    bash -c "[[ \$1 == 0 ]]" _ "$(user_data "$WORK/secured.pcap")"
+  # The control: the same checks on an unsecured daemon's traffic must fail.
+  tshark -i va -w "$WORK/plain.pcap" -q >/dev/null 2>&1 &
+  CAPTURE=$!
+  for _ in $(seq 100); do [[ -s $WORK/plain.pcap ]] && break; sleep 0.05; done
+  CYCLONEDDS_URI=$plain "$BIN/compassd" --simulate 1 --hostname plainb >"$WORK/plain.log" 2>&1 &
+  DAEMON=$!
+  on_b env CYCLONEDDS_URI="$plain" "$BIN/compass-echo" --topic attitude --count 20 --timeout 20 >"$WORK/plain.echo" 2>&1
+  echo "control: compass-echo exit $?, $(grep -c plainb "$WORK/plain.echo") samples"
+  sleep 1  # the capture writes what it has seen
+  kill "$CAPTURE"; wait "$CAPTURE" 2>/dev/null
+  check "control: an unsecured daemon's capture shows its device_id in clear" grep -aq 'plainb/sim0' "$WORK/plain.pcap"
+  check "control: and DATA of user writers" bash -c "(( \$1 > 0 ))" _ "$(user_data "$WORK/plain.pcap")"
+else
+  echo "skipped: capture checks (no tshark)"
+fi
 if [[ $fail != 0 ]]; then
   echo "--- compassd log"
   grep -v '^{' "$WORK/compassd.log" | tail -40
