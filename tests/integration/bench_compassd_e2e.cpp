@@ -4,10 +4,12 @@
 // device timestamp mapped to host time by compassd's clock model), p50/p99 over a 5 s window of
 // RAW_IMU samples; and minus host_receive_time_ns (compassd's own share). CPU: compassd's
 // utime+stime over the window / wall time (1.0 = one core). Printed, never asserted.
+// BM_SecurityCost: the same for 8 devices, plain against DDS Security (compass-pki identities).
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -102,6 +104,75 @@ void BM_EndToEnd(benchmark::State& state) {
   fs::remove_all(dir);
 }
 BENCHMARK(BM_EndToEnd)->Arg(1)->Arg(8)->Arg(32)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+
+// The cost of DDS Security, side by side: 8 devices, plain loopback against authenticated and
+// encrypted (compass-pki loopback identities: the daemon's for compassd, a viewer's for the
+// subscriber). Latency here is compassd's receive time to the subscriber's (host_receive_time_ns).
+void BM_SecurityCost(benchmark::State& state) {
+  const bool secured = state.range(0) != 0;
+  constexpr int kDevices = 8;
+  const std::string dir = scratch_dir(secured ? "compassd-bench-sec" : "compassd-bench-plain");
+  std::string daemon_uri = kLoopback, sub_uri = kLoopback;
+  std::vector<std::string> args = {kBin + "/compassd", "--simulate", std::to_string(kDevices), "--log-level", "warn"};
+  if (secured) {
+    const std::string pki = kBin + "/compass-pki", keys = dir + "/keys";
+    if (std::system((pki + " init " + keys + " >/dev/null && " + pki + " issue " + keys +
+                     " bow --role daemon --loopback >/dev/null && " + pki + " issue " + keys +
+                     " look --role viewer --loopback >/dev/null").c_str()) != 0) {
+      state.SkipWithError("compass-pki failed");
+      return;
+    }
+    std::ofstream(dir + "/compassd.toml") << "[dds]\nsecurity = \"" << keys << "/bow\"\n";
+    args.insert(args.end(), {"--config", dir + "/compassd.toml"});
+    daemon_uri.clear();  // the identity's profile
+    sub_uri = "file://" + keys + "/look/cyclonedds.xml";
+  }
+  for (auto _ : state) {
+    const std::string host = (secured ? "bsec" : "bpln") + std::to_string(getpid());
+    args.insert(args.end(), {"--hostname", host});
+    setenv("CYCLONEDDS_URI", sub_uri.c_str(), 1);
+    ChildProcess daemon(args, dir + "/compassd.out", dir + "/compassd.err", {{"CYCLONEDDS_URI", daemon_uri}});
+    Subscriber sub;
+    const auto give_up = std::chrono::steady_clock::now() + 60s;
+    for (int i = 0; i < kDevices; ++i) {
+      while (!sub.streaming(host + "/sim" + std::to_string(i))) {
+        if (std::chrono::steady_clock::now() > give_up) {
+          state.SkipWithError("not every device reached STREAMING within 60 s");
+          return;
+        }
+        std::this_thread::sleep_for(20ms);
+      }
+    }
+    std::this_thread::sleep_for(2s);
+    sub.poll();
+    for (auto& [id, v] : sub.imus) v.clear();
+    const double cpu0 = cpu_seconds(daemon.pid());
+    const auto t0 = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() - t0 < 5s) {
+      sub.poll();
+      std::this_thread::sleep_for(200us);
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double cpu = (cpu_seconds(daemon.pid()) - cpu0) / wall;
+    std::vector<double> daemon_ms;
+    for (const auto& [id, v] : sub.imus) {
+      if (id.rfind(host + "/", 0) != 0) continue;
+      for (const auto& r : v) daemon_ms.push_back(static_cast<double>(r.received_ns - r.sample.host_receive_time_ns) * 1e-6);
+    }
+    state.SetIterationTime(wall);
+    state.counters["secured"] = secured ? 1 : 0;
+    state.counters["imu_samples_per_s"] = static_cast<double>(daemon_ms.size()) / wall;
+    state.counters["expected_per_s"] = 224.2 * kDevices;
+    state.counters["daemon_to_sub_p50_ms"] = percentile(daemon_ms, 0.5);
+    state.counters["daemon_to_sub_p99_ms"] = percentile(daemon_ms, 0.99);
+    state.counters["daemon_cpu_cores"] = cpu;
+    daemon.signal(SIGTERM);
+    daemon.wait(10s);
+  }
+  unsetenv("CYCLONEDDS_URI");
+  fs::remove_all(dir);
+}
+BENCHMARK(BM_SecurityCost)->Arg(0)->Arg(1)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 }  // namespace
 
 BENCHMARK_MAIN();
