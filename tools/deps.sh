@@ -8,7 +8,7 @@ packages=(
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libsystemd-dev zlib1g-dev
   clang libclang-rt-14-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
-  iproute2 systemd socat help2man tmux
+  iproute2 systemd socat help2man tmux openssl tshark
   gpsd gpsd-clients
   chromium  # compass-web's browser tests (Playwright drives it; no browser download)
 )

@@ -44,3 +44,5 @@ add_test(NAME nmea_npm_ci COMMAND sh -c
 set_tests_properties(nmea_npm_ci PROPERTIES LABELS integration TIMEOUT 300 FIXTURES_SETUP nmea_node)
 set_tests_properties(test_compassd_nmea PROPERTIES FIXTURES_REQUIRED nmea_node
                      ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_SOURCE_DIR}/deploy/cyclonedds/loopback.xml")
+compass_gtest(NAME test_peer_defences SOURCES test_peer_defences.cpp LIBS compass_bridge LABELS integration TIMEOUT 240)
+add_dependencies(test_peer_defences ${compass_integration_programs})
