@@ -2,12 +2,18 @@
 #include "service/config.hpp"
 
 #include <arpa/inet.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <charconv>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
@@ -67,6 +73,13 @@ bool parse_nmea_endpoint(const std::string& text, NmeaEndpoint& out) {
 }
 
 namespace {
+
+// The bounds of the IDL strings these settings travel in (idl/compass.idl): a longer value would be
+// cut on the wire, and two device_ids differing only past the bound would become one instance.
+constexpr std::size_t kDeviceIdMax = 127;
+constexpr std::size_t kDeviceNameMax = 63;
+constexpr std::size_t kRos2NamespaceMax = 63;
+constexpr std::size_t kPortMax = 255;
 
 constexpr std::array<std::uint32_t, 8> kBauds = {9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600};
 
@@ -195,8 +208,12 @@ class Reader {
   std::set<std::string> reported_;  // position + problem of each error so far
 };
 
+std::string too_long(const std::string& value, std::size_t max, const char* why) {
+  return "is " + std::to_string(value.size()) + " characters long; at most " + std::to_string(max) + " (" + why + ")";
+}
+
 bool valid_name(const std::string& name) {
-  if (name.empty() || name.size() > 64) return false;
+  if (name.empty() || name.size() > kDeviceNameMax) return false;
   return std::all_of(name.begin(), name.end(), [](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
   });
@@ -294,14 +311,19 @@ void parse_device(Reader& r, const toml::table& t, const std::string& prefix, co
                 "capture", "nmea"});
   if (!r.get_string(t, prefix, "name", dev.name)) {
     if (t.get("name") == nullptr) r.error(&t, prefix + ".name", "missing (every device needs a name)");
+  } else if (dev.name.size() > kDeviceNameMax) {
+    r.error(t.get("name"), prefix + ".name", too_long(dev.name, kDeviceNameMax, "the bound of DeviceInfo.device_name"));
   } else if (!valid_name(dev.name)) {
     r.error(t.get("name"), prefix + ".name",
-            "\"" + dev.name + "\" is not a valid name (1-64 of letters, digits, '_', '-', '.')");
+            "\"" + dev.name + "\" is not a valid name (1-" + std::to_string(kDeviceNameMax) +
+                " of letters, digits, '_', '-', '.')");
   }
   // Without a port the device waits for a device of its name to appear at run time (simulated).
   const bool has_port = r.get_string(t, prefix, "port", dev.port);
   if (!has_port) {
     dev.port.clear();
+  } else if (dev.port.size() > kPortMax) {
+    r.error(t.get("port"), prefix + ".port", too_long(dev.port, kPortMax, "the bound of DeviceStatus.port"));
   } else if (dev.port.rfind("tcp:", 0) == 0) {
     dev.port_kind = PortKind::kTcp;
     if (!parse_tcp_port(dev.port, dev.tcp_host, dev.tcp_port)) {
@@ -335,7 +357,10 @@ void parse_device(Reader& r, const toml::table& t, const std::string& prefix, co
     r.get_number(*m, mp, "pitch_deg", dev.mounting.pitch_deg, -90.0, 90.0, "deg");
     r.get_number(*m, mp, "yaw_deg", dev.mounting.yaw_deg, -180.0, 360.0, "deg");
   }
-  if (r.get_string(t, prefix, "ros2_namespace", dev.ros2_namespace) && !dev.ros2_namespace.empty()) {
+  if (r.get_string(t, prefix, "ros2_namespace", dev.ros2_namespace) && dev.ros2_namespace.size() > kRos2NamespaceMax) {
+    r.error(t.get("ros2_namespace"), prefix + ".ros2_namespace",
+            too_long(dev.ros2_namespace, kRos2NamespaceMax, "the bound of DeviceInfo.ros2_namespace"));
+  } else if (!dev.ros2_namespace.empty()) {
     const bool ok = std::all_of(dev.ros2_namespace.begin(), dev.ros2_namespace.end(), [](char c) {
       return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '/';
     }) && std::isalpha(static_cast<unsigned char>(dev.ros2_namespace.front()));
@@ -357,11 +382,18 @@ void parse_device(Reader& r, const toml::table& t, const std::string& prefix, co
   r.get_bool(t, prefix, "capture", dev.capture);
   if (const auto* n = r.get_table(t, prefix, "nmea")) parse_nmea(r, *n, prefix + ".nmea", dev.name, dev.nmea);
   if (r.get_string(t, prefix, "device_id", dev.device_id)) {
-    if (dev.device_id.empty() || dev.device_id.size() > 128) {
-      r.error(t.get("device_id"), prefix + ".device_id", "must be 1-128 characters");
+    if (dev.device_id.empty()) {
+      r.error(t.get("device_id"), prefix + ".device_id", "empty (leave it out for \"<hostname>/<name>\")");
+    } else if (dev.device_id.size() > kDeviceIdMax) {
+      r.error(t.get("device_id"), prefix + ".device_id", too_long(dev.device_id, kDeviceIdMax, "the bound of the DDS key"));
     }
   } else if (!dev.name.empty()) {
     dev.device_id = hostname + "/" + dev.name;
+    if (dev.device_id.size() > kDeviceIdMax) {
+      r.error(t.get("name"), prefix + ".device_id",
+              "the default \"" + dev.device_id + "\" " + too_long(dev.device_id, kDeviceIdMax, "the bound of the DDS key") +
+                  "; set a shorter device_id");
+    }
   }
 }
 
@@ -405,22 +437,43 @@ void parse_location(Reader& r, const toml::table& t, LocationConfig& loc) {
     }
     return;
   }
-  if (has_lat != has_lon) {
-    r.error(&t, has_lat ? p + ".longitude_deg" : p + ".latitude_deg", "missing (a position needs both latitude_deg and longitude_deg)");
-    return;
-  }
-  if (!has_lat) {
+  if (!has_lat && !has_lon) {
     if (t.contains("height_m")) r.error(t.get("height_m"), p + ".height_m", "given without latitude_deg and longitude_deg");
     return;
   }
-  bool ok = r.get_number(t, p, "latitude_deg", loc.latitude_deg, -90.0, 90.0, "deg");
-  ok = r.get_number(t, p, "longitude_deg", loc.longitude_deg, -180.0, 360.0, "deg") && ok;
+  // Every problem of the position at once: a value out of range is reported beside a missing one.
+  bool ok = has_lat == has_lon;
+  if (!ok) r.error(&t, has_lat ? p + ".longitude_deg" : p + ".latitude_deg", "missing (a position needs both latitude_deg and longitude_deg)");
+  if (has_lat) ok = r.get_number(t, p, "latitude_deg", loc.latitude_deg, -90.0, 90.0, "deg") && ok;
+  if (has_lon) ok = r.get_number(t, p, "longitude_deg", loc.longitude_deg, -180.0, 180.0, "deg") && ok;
   if (t.contains("height_m")) ok = r.get_number(t, p, "height_m", loc.height_m, -1000.0, 850000.0, "m") && ok;
   if (ok) loc.kind = LocationKind::kPosition;
 }
 
+}  // namespace
+
+std::string port_identity(const DeviceConfig& d) {
+  if (d.port_kind == PortKind::kTcp) {
+    std::string host = d.tcp_host;
+    std::transform(host.begin(), host.end(), host.begin(), [](unsigned char c) { return std::tolower(c); });
+    return "tcp:" + host + ":" + std::to_string(d.tcp_port);
+  }
+  // The device node a path leads to, through any links (/dev/serial/by-id/...): one tty, one port.
+  struct stat st {};
+  if (::stat(d.port.c_str(), &st) == 0 && (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode))) {
+    return "rdev:" + std::to_string(major(st.st_rdev)) + ":" + std::to_string(minor(st.st_rdev));
+  }
+  // Not there (yet): the path with its links resolved as far as they exist and "//", "." removed.
+  std::error_code ec;
+  const auto canonical = std::filesystem::weakly_canonical(d.port, ec);
+  return (ec ? std::filesystem::path(d.port).lexically_normal() : canonical).string();
+}
+
+namespace {
+
 void validate_unique(Reader& r, const toml::array* devices, const Config& cfg) {
-  std::set<std::string> names, ids, ports, nmea_listeners;
+  std::set<std::string> names, ids, nmea_listeners;
+  std::map<std::string, std::string> ports;  // identity → the port as first written
   for (std::size_t i = 0; i < cfg.devices.size(); ++i) {
     const auto& d = cfg.devices[i];
     const toml::node* node = devices != nullptr ? devices->get(i) : nullptr;
@@ -429,7 +482,6 @@ void validate_unique(Reader& r, const toml::array* devices, const Config& cfg) {
     if (!d.device_id.empty() && !ids.insert(d.device_id).second) {
       r.error(node, prefix + ".device_id", "\"" + d.device_id + "\" is used by an earlier device");
     }
-    if (!d.port.empty() && !ports.insert(d.port).second) r.error(node, prefix + ".port", "\"" + d.port + "\" is used by an earlier device");
     // Two devices cannot listen on one TCP port or own one pty link.
     if (d.nmea.tcp && !nmea_listeners.insert("tcp " + d.nmea.tcp->address + " " + std::to_string(d.nmea.tcp->port)).second) {
       r.error(node, prefix + ".nmea.tcp", "\"" + d.nmea.tcp->text + "\" is used by an earlier device");
@@ -438,6 +490,12 @@ void validate_unique(Reader& r, const toml::array* devices, const Config& cfg) {
       r.error(node, prefix + ".nmea.pty",
               "\"" + d.nmea.pty + "\" is used by an earlier device (put {name} in the path)");
     }
+    if (d.port.empty()) continue;
+    const auto [earlier, inserted] = ports.emplace(port_identity(d), d.port);
+    if (inserted) continue;
+    r.error(node, prefix + ".port",
+            "\"" + d.port + "\" is used by an earlier device" +
+                (earlier->second == d.port ? std::string() : " (as \"" + earlier->second + "\", the same port)"));
   }
 }
 
@@ -512,7 +570,11 @@ ConfigResult parse_config_text(const std::string& text, const std::string& sourc
     r.check_keys(*log, "logging", {"level"});
     if (r.get_string(*log, "logging", "level", cfg.logging.level)) {
       static const std::set<std::string> levels = {"trace", "debug", "info", "warn", "error", "critical", "off"};
-      if (!levels.count(cfg.logging.level)) {
+      std::string lower = cfg.logging.level;
+      std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+      if (levels.count(lower)) {
+        cfg.logging.level = lower;
+      } else {
         r.error(log->get("level"), "logging.level",
                 "\"" + cfg.logging.level + "\" is not one of trace, debug, info, warn, error, critical, off");
       }
@@ -556,15 +618,31 @@ std::optional<DeviceConfig> appearing_device(const Config& cfg, const std::strin
 }
 
 ConfigResult load_config_file(const std::string& path, const std::string& hostname) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    ConfigResult result;
-    result.errors.push_back(path + ": (file): cannot be read");
+  ConfigResult result;
+  auto refuse = [&](const std::string& problem) {
+    result.errors.push_back(path + ": (file): " + problem);
     return result;
+  };
+  // Checked on the open descriptor, so what is read is what was checked: a FIFO or /dev/zero
+  // would otherwise be read until memory runs out.
+  std::FILE* f = std::fopen(path.c_str(), "rbe");
+  if (f == nullptr) return refuse(std::string("cannot be read: ") + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
+    std::fclose(f);
+    return refuse("not a regular file");
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_config_text(text.str(), path, hostname);
+  if (st.st_size > static_cast<off_t>(kMaxConfigBytes)) {
+    std::fclose(f);
+    return refuse(std::to_string(st.st_size) + " bytes; a configuration is at most " + std::to_string(kMaxConfigBytes) +
+                  " bytes (1 MiB)");
+  }
+  std::string text(kMaxConfigBytes + 1, '\0');
+  const std::size_t n = std::fread(text.data(), 1, text.size(), f);
+  std::fclose(f);
+  if (n > kMaxConfigBytes) return refuse("grew past " + std::to_string(kMaxConfigBytes) + " bytes while being read");
+  text.resize(n);
+  return parse_config_text(text, path, hostname);
 }
 
 }  // namespace compass::service

@@ -126,7 +126,13 @@ struct ConfigResult {
 // Parses and validates. `hostname` builds default device ids (a parameter so tests are stable).
 ConfigResult parse_config_text(const std::string& text, const std::string& source_name,
                                const std::string& hostname);
+// Refuses what is not a regular file and files over kMaxConfigBytes.
 ConfigResult load_config_file(const std::string& path, const std::string& hostname);
+inline constexpr std::size_t kMaxConfigBytes = 1024 * 1024;
+
+// What makes two ports the same: the device number of the node a tty path resolves to (links and
+// "//" included), else the normalised path; for tcp:, the lower-cased host and the port.
+std::string port_identity(const DeviceConfig& device);
 
 // The settings of a device that appears at run time as `name` on `port` (a simulated compass): the
 // waiting [[device]] of that name if there is one, else [device_defaults] with "{name}" expanded,

@@ -2,6 +2,9 @@
 // with the file, the key and the problem, and yields no Config at all.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <fstream>
 
 #include "service/config.hpp"
@@ -160,10 +163,93 @@ TEST(Config, LocationMustBeOneThing) {
   EXPECT_TRUE(has_error(parse("[location]\nlatitude_deg = 10\ndeclination_deg = 3\n"), "not both"));
   EXPECT_TRUE(has_error(parse("[location]\nlatitude_deg = 10\n"), "location.longitude_deg: missing"));
   EXPECT_TRUE(has_error(parse("[location]\nlatitude_deg = 91\nlongitude_deg = 0\n"), "location.latitude_deg: 91 is out of range"));
+  // Every problem of the position at once: the range beside the missing partner.
+  const auto lone = parse("[location]\nlatitude_deg = 200\n");
+  EXPECT_TRUE(has_error(lone, "location.longitude_deg: missing")) << all_errors(lone);
+  EXPECT_TRUE(has_error(lone, "location.latitude_deg: 200 is out of range [-90, 90]")) << all_errors(lone);
+  const auto both = parse("[location]\nlatitude_deg = -95\nlongitude_deg = 181\n");
+  EXPECT_EQ(both.errors.size(), 2u) << all_errors(both);
+  EXPECT_TRUE(has_error(both, "location.longitude_deg: 181 is out of range [-180, 180]")) << all_errors(both);
   const auto dec = parse("[location]\ndeclination_deg = -3.5\n");
   ASSERT_TRUE(dec.config);
   EXPECT_EQ(dec.config->location.kind, LocationKind::kDeclination);
   EXPECT_DOUBLE_EQ(dec.config->location.declination_deg, -3.5);
+}
+
+TEST(Config, StringsLongerThanTheirIdlBoundAreRefused) {
+  const std::string id127(127, 'x');
+  const auto ok = parse("[[device]]\nname = \"a\"\nport = \"/dev/ttyUSB0\"\ndevice_id = \"" + id127 + "\"\n");
+  EXPECT_TRUE(ok.config) << all_errors(ok);
+  const auto r = parse("[[device]]\nname = \"" + std::string(64, 'n') + "\"\nport = \"/dev/" + std::string(251, 'p') +
+                       "\"\ndevice_id = \"" + id127 + "y\"\nros2_namespace = \"" + std::string(64, 'r') + "\"\n");
+  EXPECT_FALSE(r.config);
+  EXPECT_TRUE(has_error(r, "device[0].device_id: is 128 characters long; at most 127")) << all_errors(r);
+  EXPECT_TRUE(has_error(r, "device[0].name: is 64 characters long; at most 63")) << all_errors(r);
+  EXPECT_TRUE(has_error(r, "device[0].port: is 256 characters long; at most 255")) << all_errors(r);
+  EXPECT_TRUE(has_error(r, "device[0].ros2_namespace: is 64 characters long; at most 63")) << all_errors(r);
+  // The default id "<hostname>/<name>" is bounded too.
+  const auto dflt = parse_config_text("[[device]]\nname = \"" + std::string(63, 'n') + "\"\nport = \"/dev/ttyUSB0\"\n",
+                                      "test.toml", std::string(64, 'h'));
+  EXPECT_TRUE(has_error(dflt, "device[0].device_id: the default")) << all_errors(dflt);
+}
+
+TEST(Config, OnePortWrittenTwoWaysIsOnePort) {
+  const std::string dir = ::testing::TempDir() + "config_ports_" + std::to_string(getpid());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::filesystem::create_symlink("/dev/null", dir + "/by-id-link");
+  const auto r = parse(R"(
+[[device]]
+name = "a"
+port = "/dev//ttyUSB7"
+[[device]]
+name = "b"
+port = "/dev/ttyUSB7"
+[[device]]
+name = "c"
+port = "/dev/null"
+[[device]]
+name = "d"
+port = ")" + dir + R"(/by-id-link"
+[[device]]
+name = "e"
+port = "tcp:Example.net:4001"
+[[device]]
+name = "f"
+port = "tcp:example.NET:4001"
+[[device]]
+name = "g"
+port = "tcp:example.net:4002"
+)");
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(r.errors.size(), 3u) << all_errors(r);
+  EXPECT_TRUE(has_error(r, "device[1].port: \"/dev/ttyUSB7\" is used by an earlier device (as \"/dev//ttyUSB7\"")) << all_errors(r);
+  EXPECT_TRUE(has_error(r, "device[3].port:")) << all_errors(r);
+  EXPECT_TRUE(has_error(r, "device[5].port:")) << all_errors(r);
+}
+
+TEST(Config, OnlyRegularFilesOfAtMostOneMebibyteAreRead) {
+  for (const char* path : {"/dev/zero", "/dev/null", "/tmp"}) {
+    const auto r = load_config_file(path, "h");
+    ASSERT_EQ(r.errors.size(), 1u) << path;
+    EXPECT_EQ(r.errors[0], std::string(path) + ": (file): not a regular file");
+  }
+  const std::string big = ::testing::TempDir() + "config_big_" + std::to_string(getpid()) + ".toml";
+  {
+    std::ofstream out(big);
+    out << "# " << std::string(kMaxConfigBytes, 'x') << "\n";
+  }
+  const auto r = load_config_file(big, "h");
+  std::filesystem::remove(big);
+  ASSERT_EQ(r.errors.size(), 1u);
+  EXPECT_NE(r.errors[0].find("(file): 1048579 bytes; a configuration is at most 1048576 bytes"), std::string::npos) << r.errors[0];
+}
+
+TEST(Config, LogLevelNamesAnyCase) {
+  const auto r = parse("[logging]\nlevel = \"WARN\"\n");
+  ASSERT_TRUE(r.config) << all_errors(r);
+  EXPECT_EQ(r.config->logging.level, "warn");
+  EXPECT_TRUE(has_error(parse("[logging]\nlevel = \"loud\"\n"), "logging.level: \"loud\" is not one of trace, debug"));
 }
 
 TEST(Config, AllStreamsOffIsAnError) {
