@@ -27,10 +27,14 @@ speed_t baud_constant(std::uint32_t baud) {
   }
 }
 
+// The usual causes where errno alone does not say them: a path that is a file, pipe or socket
+// rather than a serial device, and a device node the daemon's user may not open.
 TtyOpenResult fail(int fd, const std::string& what) {
   TtyOpenResult r;
   r.error = errno;
   r.message = what + ": " + std::strerror(r.error);
+  if (r.error == ENOTTY) r.message += " (not a tty)";
+  if (r.error == EACCES || r.error == EPERM) r.message += " (dialout group? udev rule?)";
   if (fd >= 0) close(fd);
   return r;
 }
@@ -41,7 +45,7 @@ TtyOpenResult open_tty(const std::string& path, std::uint32_t baud) {
   if (fd < 0) return fail(-1, "open " + path);
   if (ioctl(fd, TIOCEXCL) != 0) return fail(fd, "TIOCEXCL " + path);
   termios tio{};
-  if (tcgetattr(fd, &tio) != 0) return fail(fd, "tcgetattr " + path + " (not a tty?)");
+  if (tcgetattr(fd, &tio) != 0) return fail(fd, "tcgetattr " + path);
   cfmakeraw(&tio);  // 8 data bits, no parity, no echo, no line discipline
   tio.c_cflag &= ~static_cast<tcflag_t>(CSTOPB | CRTSCTS | PARENB);
   tio.c_cflag |= CLOCAL | CREAD | CS8;

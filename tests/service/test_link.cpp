@@ -2,14 +2,20 @@
 // unplug at once, reopens through a re-pointed symlink with backoff; the same over TCP.
 #include <gtest/gtest.h>
 #include <sys/ioctl.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/write.hpp>
+#include <cerrno>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 
 #include "pty_pair.hpp"
 #include "service/link.hpp"
+#include "service/tty_open.hpp"
 
 using namespace compass::service;
 using compass::test::PtyPair;
@@ -188,4 +194,36 @@ TEST(Link, NoCallbackAfterStop) {
   io.restart();
   io.run_for(std::chrono::milliseconds(100));
   EXPECT_TRUE(rec.bytes.empty());
+}
+
+// The causes errno does not name: a path that is no serial device, a node the user may not open.
+TEST(TtyOpen, ErrorsCarryTheirLikelyCause) {
+  const std::string file = ::testing::TempDir() + "tty_open_" + std::to_string(getpid());
+  { std::ofstream(file) << "not a device"; }
+  ::chmod(file.c_str(), 0600);
+  const TtyOpenResult plain = open_tty(file, 230400);
+  EXPECT_LT(plain.fd, 0);
+  EXPECT_EQ(plain.error, ENOTTY);
+  EXPECT_NE(plain.message.find("(not a tty)"), std::string::npos) << plain.message;
+
+  // Permission denied as an unprivileged user (root opens anything): a child drops to nobody.
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fds[0]);
+    std::string message = "setuid failed";
+    if (setgid(65534) == 0 && setuid(65534) == 0) message = open_tty(file, 230400).message;
+    (void)!write(fds[1], message.data(), message.size());
+    _exit(0);
+  }
+  close(fds[1]);
+  std::string denied;
+  char buf[512];
+  for (ssize_t n; (n = read(fds[0], buf, sizeof buf)) > 0;) denied.append(buf, static_cast<std::size_t>(n));
+  close(fds[0]);
+  waitpid(pid, nullptr, 0);
+  std::filesystem::remove(file);
+  if (getuid() != 0) GTEST_SKIP() << "needs root to drop to an unprivileged user";
+  EXPECT_NE(denied.find("Permission denied (dialout group? udev rule?)"), std::string::npos) << denied;
 }
