@@ -49,6 +49,15 @@ void add(protocol::DecoderCounters& total, const protocol::DecoderCounters& c) {
   total.truncated_tail += c.truncated_tail;
 }
 
+std::string utc_time(std::int64_t realtime_ns) {
+  const std::time_t t = static_cast<std::time_t>(realtime_ns / 1'000'000'000);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
 std::uint16_t centi_hz(double hz) {
   return static_cast<std::uint16_t>(std::clamp(std::lround(hz * 100.0), 0L, 65535L));
 }
@@ -138,7 +147,8 @@ void DeviceSession::set_state(LinkState next, const std::string& why) {
   const LinkState from = state_;
   state_ = next;
   ++counters_.state_changes;
-  if (next == LinkState::kDisconnected || next == LinkState::kIncompatible) last_error_ = why;
+  if (next == LinkState::kDisconnected) note_error("link", why, realtime_ns());
+  if (next == LinkState::kIncompatible) note_error("protocol", why, realtime_ns());
   capture_event(std::string(link_state_name(next)) + ": " + why);
   sink_->on_state(*this, from, next, why);
 }
@@ -148,6 +158,7 @@ void DeviceSession::on_opened() {
   ever_opened_ = true;
   add(closed_totals_, decoder_.counters());
   decoder_ = protocol::Decoder{};
+  errors_seen_ = {};
   bad_version_seen_ = 0;
   last_valid_frame_ = Clock::now();
   set_state(LinkState::kHandshake, "opened " + settings_.device.port + (link_->low_latency() ? " (low latency)" : ""));
@@ -158,7 +169,6 @@ void DeviceSession::on_closed(const std::string& reason, bool was_open, std::chr
   if (stopped_) return;
   fail_pending(CommandOutcome::kLinkDown);
   time_sync_sent_.clear();
-  last_error_ = reason;
   set_state(LinkState::kDisconnected,
             (was_open ? "link lost: " : "open failed: ") + reason + "; retry in " + std::to_string(retry_in.count()) + " ms");
 }
@@ -167,6 +177,7 @@ void DeviceSession::on_bytes(std::span<const std::uint8_t> bytes, std::int64_t h
   capture(CaptureRecordKind::kRx, host_ns, bytes);
   load_window_bytes_ += bytes.size();
   decoder_.feed(bytes.data(), bytes.size(), [&](const Message& m) { on_frame(m, host_ns); });
+  note_decoder_errors(host_ns);
   const std::uint64_t bad = decoder_.counters().bad_version;
   if (bad > bad_version_seen_) {
     bad_version_seen_ = bad;
@@ -175,6 +186,37 @@ void DeviceSession::on_bytes(std::span<const std::uint8_t> bytes, std::int64_t h
                                               std::to_string(protocol::kProtoMajor) + ")");
     }
   }
+}
+
+void DeviceSession::note_error(const char* kind, const std::string& what, std::int64_t realtime_ns) {
+  last_error_ = utc_time(realtime_ns) + " " + kind + ": " + what;
+}
+
+// Every kind of damage the decoder counted in this read, newest last, so a link that garbles
+// frames for hours keeps saying so (with the time of the latest) instead of staying empty.
+void DeviceSession::note_decoder_errors(std::int64_t host_ns) {
+  const auto& c = decoder_.counters();
+  const auto total = [&](std::uint64_t protocol::DecoderCounters::*field) { return closed_totals_.*field + c.*field; };
+  struct Kind {
+    std::uint64_t protocol::DecoderCounters::*field;
+    const char* kind;
+    const char* what;
+  };
+  static constexpr Kind kinds[] = {
+      {&protocol::DecoderCounters::truncated_tail, "framing", "partial frame at the end of a connection"},
+      {&protocol::DecoderCounters::seq_gaps, "sequence", "frames lost"},
+      {&protocol::DecoderCounters::unknown_type, "protocol", "frame of an unknown message type"},
+      {&protocol::DecoderCounters::bad_version, "protocol", "frame of another protocol major version"},
+      {&protocol::DecoderCounters::short_frames, "framing", "frame shorter than its header and CRC"},
+      {&protocol::DecoderCounters::oversize, "framing", "oversize frame (no delimiter within the bound)"},
+      {&protocol::DecoderCounters::cobs_errors, "cobs", "malformed COBS frame"},
+      {&protocol::DecoderCounters::crc_errors, "crc", "CRC-32C mismatch"},
+  };
+  for (const Kind& k : kinds) {
+    if (c.*k.field == errors_seen_.*k.field) continue;
+    note_error(k.kind, std::string(k.what) + " (" + std::to_string(total(k.field)) + " so far)", host_ns);
+  }
+  errors_seen_ = c;
 }
 
 void DeviceSession::on_frame(const Message& m, std::int64_t host_ns) {

@@ -106,6 +106,9 @@ class DeviceSession : public std::enable_shared_from_this<DeviceSession> {
   const std::optional<protocol::DeviceInfo>& device_info() const { return info_; }
   SessionCounters counters() const;  // totals incl. the current connection
   ClockState clock() const { return clock_.state(); }
+  // The newest link or protocol error: "<UTC time> <kind>: <what>", e.g.
+  // "2026-01-05T10:00:01Z crc: CRC-32C mismatch (3 so far)"; time and kind first so the IDL bound
+  // never cuts them.
   const std::string& last_error() const { return last_error_; }
   std::chrono::milliseconds stale_timeout() const { return stale_timeout_; }
   // Received bytes over the last second / line capacity (baud / 10), 0..1.
@@ -121,6 +124,8 @@ class DeviceSession : public std::enable_shared_from_this<DeviceSession> {
   void on_device_info(const protocol::Message& m);
   void on_reply(const protocol::Message& m, std::int64_t host_ns);
   void set_state(LinkState next, const std::string& why);
+  void note_error(const char* kind, const std::string& what, std::int64_t realtime_ns);
+  void note_decoder_errors(std::int64_t host_ns);
   void push_configuration();
   void send_get_info();
   void send_time_sync();
@@ -153,6 +158,7 @@ class DeviceSession : public std::enable_shared_from_this<DeviceSession> {
   std::uint64_t load_window_bytes_ = 0;
   double link_load_ = 0.0;
   std::uint64_t bad_version_seen_ = 0;
+  protocol::DecoderCounters errors_seen_{};  // of decoder_, for last_error
   bool stopped_ = false;
   bool ever_opened_ = false;
   bool announced_ = false;  // the first state has been told to the sink

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <regex>
 
 #include "fake_device.hpp"
 #include "pty_pair.hpp"
@@ -180,6 +181,39 @@ TEST(DeviceSession, UnplugDisconnectsAtOnceAndReplugStreamsAgain) {
   ASSERT_TRUE(run_until(io, [&] { return sink.count(protocol::MessageType::kRawImu) >= before + 10; }, 2s));
   session->stop();
   std::filesystem::remove_all(dir);
+}
+
+TEST(DeviceSession, LastErrorHoldsTheNewestLinkErrorWithKindAndTime) {
+  asio::io_context io;
+  PtyPair pty;
+  FakeDevice dev(io, pty.master());
+  RecordingSink sink;
+  auto session = DeviceSession::create(io, settings_for(pty.slave_path()), sink);
+  session->start();
+  ASSERT_TRUE(run_until(io, [&] { return session->state() == LinkState::kStreaming; }, 2s));
+  EXPECT_EQ(session->last_error(), "");
+  // Frames whose bits were flipped on the line, between good ones.
+  protocol::Message m = protocol::make_message(protocol::GetInfo{});
+  m.header.proto_major = protocol::kProtoMajor;
+  std::vector<std::uint8_t> frame(protocol::kMaxWireSize);
+  frame.resize(protocol::encode_frame(m, frame.data(), frame.size()));
+  for (int i = 0; i < 20; ++i) {
+    std::vector<std::uint8_t> bad = frame;
+    bad[bad.size() - 2] ^= 0x10;  // inside the CRC, never the delimiter
+    ASSERT_EQ(write(pty.master(), bad.data(), bad.size()), static_cast<ssize_t>(bad.size()));
+  }
+  ASSERT_TRUE(run_until(io, [&] { return session->counters().decoder.crc_errors + session->counters().decoder.cobs_errors >= 20; }, 2s));
+  const std::string e = session->last_error();
+  const std::regex form(R"(^\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ (crc|cobs): .* \((\d+) so far\)$)");
+  std::smatch match;
+  ASSERT_TRUE(std::regex_match(e, match, form)) << e;
+  EXPECT_EQ(std::stoull(match[2]), match[1] == "crc" ? session->counters().decoder.crc_errors : session->counters().decoder.cobs_errors);
+  // An unplug is the newest error now.
+  dev.stop();
+  pty.close_master();
+  ASSERT_TRUE(run_until(io, [&] { return session->state() == LinkState::kDisconnected; }, 2s));
+  EXPECT_NE(session->last_error().find("Z link: link lost"), std::string::npos) << session->last_error();
+  session->stop();
 }
 
 TEST(DeviceSession, OtherMajorVersionIsIncompatible) {
