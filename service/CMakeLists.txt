@@ -14,8 +14,8 @@ target_include_directories(compass_service_base PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(compass_service_base PUBLIC BOOST_ASIO_NO_DEPRECATED)
 target_link_libraries(compass_service_base PUBLIC PkgConfig::TOMLPP PkgConfig::SYSTEMD Threads::Threads)
 
-# The device session: link + protocol decoder + handshake/state machine. Still no DDS.
-add_library(compass_session STATIC device_session.cpp)
+# The device session: link + protocol decoder + handshake/state machine, and the logger. Still no DDS.
+add_library(compass_session STATIC device_session.cpp logging.cpp)
 compass_warnings(compass_session)
 target_link_libraries(compass_session PUBLIC compass_service_base compass_protocol spdlog::spdlog)
 

@@ -14,6 +14,7 @@
 #include "bridge/command_mapping.hpp"
 #include "bridge/qos_profiles.hpp"
 #include "core/estimator.hpp"
+#include "service/logging.hpp"
 
 namespace compass::service {
 
@@ -232,9 +233,8 @@ void Daemon::apply(const Config& next) {
   for (const auto& [name, d] : wanted) {
     if (!devices_.count(name)) start_device(*d);
   }
-  if (spdlog::get_level() != spdlog::level::from_str(config_.logging.level)) {
-    spdlog::set_level(spdlog::level::from_str(config_.logging.level));
-  }
+  const auto level = parse_log_level(config_.logging.level).value_or(spdlog::level::info);
+  if (spdlog::get_level() != level) spdlog::set_level(level);
 }
 
 void Daemon::reload() {

@@ -1,6 +1,6 @@
 // compassd: the command line. Exit codes: 0 clean stop (or a valid --check-config), 1 runtime
-// failure (DDS, simulator), 2 configuration errors (each printed with file, key and problem).
-#include <spdlog/sinks/stdout_color_sinks.h>
+// failure (DDS, simulator), 2 configuration errors (each printed with file, key and problem) and
+// an unknown --log-level.
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -12,6 +12,7 @@
 
 #include "service/config.hpp"
 #include "service/daemon.hpp"
+#include "service/logging.hpp"
 #include "service/simulation.hpp"
 #include "compass/version.hpp"
 
@@ -85,7 +86,7 @@ int main(int argc, char** argv) {
   app.add_option("--simulate", simulate, "start compass-sim with N simulated compasses on ptys")->check(CLI::Range(1u, 256u));
   app.add_option("--sim-arg", sim_args, "extra argument for compass-sim (repeatable), e.g. --sim-arg=--ber=1e-5");
   app.add_option("--sim-path", sim_path, "the compass-sim executable (default: beside compassd)");
-  app.add_option("--log-level", log_level, "trace|debug|info|warn|error|critical|off (overrides the file)");
+  app.add_option("--log-level", log_level, "trace|debug|info|warn|error|critical|off, any case (overrides the file)");
   app.add_option("--hostname", hostname, "host name used in default device ids (default: this machine's)");
   app.add_flag("--commands", commands, "accept commands from DDS (overrides [commands] enabled)");
   app.add_flag("--capture", capture, "capture every simulated device's raw stream");
@@ -96,6 +97,11 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 64;
   }
   if (hostname.empty()) hostname = local_hostname();
+  std::optional<spdlog::level::level_enum> cli_level;
+  if (!log_level.empty() && !(cli_level = parse_log_level(log_level))) {
+    std::cerr << "compassd: --log-level \"" << log_level << "\" is not one of " << kLogLevelNames << "\n";
+    return 2;
+  }
 
   if (!check_path.empty()) {
     const ConfigResult r = load_config_file(check_path, hostname);
@@ -117,11 +123,8 @@ int main(int argc, char** argv) {
   if (commands) config.commands_enabled = true;
   if (!capture_dir.empty()) config.capture_dir = capture_dir;
 
-  auto logger = spdlog::stderr_color_mt("compassd");
-  spdlog::set_default_logger(logger);
-  // Under systemd, journald adds its own timestamps.
-  spdlog::set_pattern(std::getenv("JOURNAL_STREAM") ? "%l: %v" : "%Y-%m-%d %H:%M:%S.%e %l: %v");
-  spdlog::set_level(spdlog::level::from_str(log_level.empty() ? config.logging.level : log_level));
+  install_logger();
+  spdlog::set_level(cli_level.value_or(parse_log_level(config.logging.level).value_or(spdlog::level::info)));
 
   if (simulate > 0) claim_simulated_devices(config, simulate);
   for (const auto& d : config.waiting_devices) {
@@ -159,9 +162,13 @@ int main(int argc, char** argv) {
   boost::asio::io_context io;
   Daemon daemon(io, config, opts);
   if (!daemon.start()) return 1;
+  if (config.devices.empty() && simulate == 0) {
+    spdlog::warn("no devices configured: add a [[device]] with a port to {} and reload (SIGHUP), or run compassd "
+                 "--simulate N; compassd keeps running and takes devices from a reload",
+                 config_path.empty() ? "a configuration file given with --config" : config_path);
+  }
 
   std::unique_ptr<Simulation> sim;
-  int exit_code = 0;
   if (simulate > 0) {
     SimulationSettings ss;
     ss.sim_path = sim_path.empty() ? find_sim() : sim_path;
@@ -181,12 +188,7 @@ int main(int argc, char** argv) {
           d->capture = d->capture || capture;
           daemon.add_extra_device(*d);
         },
-        [&](int) {
-          spdlog::critical("the simulator exited; compassd stops");
-          exit_code = 1;
-          daemon.stop();
-          io.stop();
-        });
+        [](int) {});  // Simulation logs the exit and restarts the child; the sessions show the outage
     std::string error;
     if (!sim->start(error)) {
       spdlog::critical("--simulate: {}", error);
@@ -196,5 +198,5 @@ int main(int argc, char** argv) {
   io.run();
   daemon.stop();
   if (sim) sim->stop();
-  return exit_code;
+  return 0;
 }

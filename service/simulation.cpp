@@ -23,7 +23,19 @@ namespace compass::service {
 namespace asio = boost::asio;
 
 Simulation::Simulation(asio::io_context& io, SimulationSettings settings, DeviceFn on_device, ExitFn on_exit)
-    : io_(io), settings_(std::move(settings)), on_device_(std::move(on_device)), on_exit_(std::move(on_exit)), out_(io) {}
+    : io_(io), settings_(std::move(settings)), on_device_(std::move(on_device)), on_exit_(std::move(on_exit)), out_(io),
+      timer_(io), backoff_(settings_.restart_initial) {}
+
+std::string describe_wait_status(int status) {
+  if (WIFEXITED(status)) return "exit code " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) {
+    const int sig = WTERMSIG(status);
+    const char* abbrev = sigabbrev_np(sig);
+    return "killed by signal " + std::to_string(sig) + (abbrev != nullptr ? std::string(" (SIG") + abbrev + ")" : "") +
+           (WCOREDUMP(status) ? ", core dumped" : "");
+  }
+  return "wait status " + std::to_string(status);
+}
 
 Simulation::~Simulation() { stop(); }
 
@@ -64,6 +76,10 @@ bool Simulation::start(std::string& error) {
     return false;
   }
   pty_dir_ = tmpl;
+  return spawn(error);
+}
+
+bool Simulation::spawn(std::string& error) {
   int fds[2];
   if (pipe2(fds, O_CLOEXEC) != 0) {
     error = std::string("pipe: ") + std::strerror(errno);
@@ -87,7 +103,9 @@ bool Simulation::start(std::string& error) {
     error = "cannot start " + settings_.sim_path + ": " + std::strerror(rc);
     return false;
   }
+  buffer_.consume(buffer_.size());
   out_.assign(fds[0]);
+  started_at_ = Clock::now();
   std::string cmd;
   for (const auto& a : args) cmd += (cmd.empty() ? "" : " ") + a;
   spdlog::info("simulation: started {} (pid {})", cmd, pid_);
@@ -99,10 +117,9 @@ void Simulation::read_line() {
   asio::async_read_until(out_, buffer_, '\n', [this](const boost::system::error_code& ec, std::size_t) {
     if (stopped_) return;
     if (ec) {
-      int status = 0;
-      if (pid_ > 0 && waitpid(pid_, &status, WNOHANG) == pid_) pid_ = -1;
-      spdlog::error("simulation: compass-sim closed its output ({}), exit status {}", ec.message(), status);
-      if (on_exit_) on_exit_(status);
+      boost::system::error_code close_ec;
+      out_.close(close_ec);
+      reap(100);
       return;
     }
     std::istream in(&buffer_);
@@ -121,9 +138,48 @@ void Simulation::read_line() {
   });
 }
 
+// The output closes a moment before the process is gone: poll for the exit without blocking the
+// loop, and kill a child that closed its output but lingers.
+void Simulation::reap(int attempts_left) {
+  if (stopped_ || pid_ <= 0) return;
+  int status = 0;
+  if (waitpid(pid_, &status, WNOHANG) == pid_) {
+    pid_ = -1;
+    on_child_exit(status);
+    return;
+  }
+  if (attempts_left == 0) {
+    spdlog::warn("simulation: compass-sim (pid {}) closed its output but still runs; killing it", pid_);
+    kill(pid_, SIGKILL);
+  }
+  timer_.expires_after(std::chrono::milliseconds(20));
+  timer_.async_wait([this, attempts_left](const boost::system::error_code& ec) {
+    if (!ec) reap(attempts_left > 0 ? attempts_left - 1 : 0);
+  });
+}
+
+void Simulation::on_child_exit(int status) {
+  if (Clock::now() - started_at_ >= settings_.stable_after) backoff_ = settings_.restart_initial;
+  spdlog::error("simulation: compass-sim {}; its devices are DISCONNECTED, restart in {} ms", describe_wait_status(status),
+                backoff_.count());
+  if (on_exit_) on_exit_(status);
+  timer_.expires_after(backoff_);
+  backoff_ = std::min(backoff_ * 2, settings_.restart_max);
+  timer_.async_wait([this](const boost::system::error_code& ec) {
+    if (ec || stopped_) return;
+    ++restarts_;
+    std::string error;
+    if (!spawn(error)) {
+      spdlog::error("simulation: {}", error);
+      on_child_exit(0x7f00);  // as if it exited 127: the next attempt after a longer wait
+    }
+  });
+}
+
 void Simulation::stop() {
   if (stopped_) return;
   stopped_ = true;
+  timer_.cancel();
   boost::system::error_code ec;
   out_.close(ec);
   if (pid_ > 0) {

@@ -10,6 +10,8 @@ compass_gtest(NAME test_compassd_faults SOURCES test_compassd_faults.cpp LIBS co
 add_dependencies(test_compassd_faults ${compass_integration_programs})
 compass_gtest(NAME test_compassd_sigstop SOURCES test_compassd_sigstop.cpp LIBS compass_bridge LABELS integration TIMEOUT 120)
 add_dependencies(test_compassd_sigstop ${compass_integration_programs})
+compass_gtest(NAME test_compassd_cli SOURCES test_compassd_cli.cpp LABELS integration TIMEOUT 60)
+add_dependencies(test_compassd_cli compassd)
 compass_gtest(NAME test_replay_golden SOURCES test_replay_golden.cpp LIBS nlohmann_json::nlohmann_json LABELS integration TIMEOUT 120)
 add_dependencies(test_replay_golden ${compass_integration_programs})
 if(COMPASS_BENCHMARKS)

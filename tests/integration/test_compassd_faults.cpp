@@ -4,6 +4,7 @@
 // STREAMING again.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -141,5 +142,39 @@ TEST(CompassdFaults, CountersRiseNoDamagedSampleAndStreamingAfterEveryReplug) {
     EXPECT_GT(checked, 500u) << id;
     EXPECT_EQ(unmatched, 0u) << id << ": published samples that the simulator never generated";
   }
+  fs::remove_all(dir);
+}
+
+// The simulator child killed: compassd keeps running, says how the child ended, shows the device
+// DISCONNECTED and streams it again from the restarted child.
+TEST(CompassdFaults, ADeadSimulatorIsRestartedWhileItsDevicesShowDisconnected) {
+  setenv("CYCLONEDDS_URI", kLoopback.c_str(), 1);
+  const std::string dir = scratch_dir("compassd-simdeath");
+  const std::string host = "sdd" + std::to_string(getpid());
+  const std::string id = host + "/sim0";
+  ChildProcess daemon({kBin + "/compassd", "--simulate", "1", "--hostname", host}, dir + "/compassd.out",
+                      dir + "/compassd.err", {{"CYCLONEDDS_URI", kLoopback}});
+  Subscriber sub;
+  ASSERT_TRUE(wait_until([&] { return sub.streaming(id); }, 15s)) << read_file(dir + "/compassd.err");
+  const std::string log = read_file(dir + "/compassd.err");
+  const auto at = log.find("(pid ");
+  ASSERT_NE(at, std::string::npos) << log;
+  const pid_t sim = static_cast<pid_t>(std::stol(log.substr(at + 5)));
+  ASSERT_GT(sim, 0);
+  const std::size_t states_before = sub.states[id].size();
+  ASSERT_EQ(kill(sim, SIGKILL), 0);
+  ASSERT_TRUE(wait_until([&] {
+    sub.poll();
+    const auto& s = sub.states[id];
+    return std::find(s.begin() + static_cast<std::ptrdiff_t>(states_before), s.end(), compass_msg_DISCONNECTED) != s.end();
+  }, 10s)) << read_file(dir + "/compassd.err");
+  ASSERT_TRUE(wait_until([&] { return sub.streaming(id); }, 15s)) << read_file(dir + "/compassd.err");
+  EXPECT_TRUE(daemon.running());
+  const std::string after = read_file(dir + "/compassd.err");
+  EXPECT_NE(after.find("compass-sim killed by signal 9 (SIGKILL)"), std::string::npos) << after;
+  EXPECT_EQ(after.find("16384"), std::string::npos) << "a raw wait status was printed";
+  daemon.signal(SIGTERM);
+  const auto st = daemon.wait(10s);
+  EXPECT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0);
   fs::remove_all(dir);
 }

@@ -12,3 +12,4 @@ compass_gtest(NAME test_nmea_sentence SOURCES test_nmea_sentence.cpp LIBS compas
 compass_gtest(NAME test_nmea_config SOURCES test_nmea_config.cpp LIBS compass_service_base LABELS unit)
 compass_gtest(NAME test_service_device_defaults SOURCES test_device_defaults.cpp LIBS compass_service_base LABELS unit)
 compass_gtest(NAME test_nmea_output SOURCES test_nmea_output.cpp LIBS compass_daemon LABELS unit)
+compass_gtest(NAME test_logging SOURCES test_logging.cpp LIBS compass_session LABELS unit)
