@@ -105,15 +105,18 @@ bool CaptureReader::open(const std::string& path, std::string& error) {
     error = path + ": truncated header";
     return false;
   }
+  offset_ = sizeof head + len;
   return true;
 }
 
 std::optional<CaptureRecord> CaptureReader::next() {
-  if (file_ == nullptr) return std::nullopt;
+  if (file_ == nullptr || truncated_) return std::nullopt;
   std::uint8_t head[16];
   const std::size_t got = std::fread(head, 1, sizeof head, file_);
   if (got == 0) return std::nullopt;
+  const std::uint64_t at = offset_;
   if (got != sizeof head) {
+    error_ = "truncated record header at byte " + std::to_string(at) + " (" + std::to_string(got) + " of 16 bytes)";
     truncated_ = true;
     return std::nullopt;
   }
@@ -122,15 +125,20 @@ std::optional<CaptureRecord> CaptureReader::next() {
   const std::uint32_t len = get_u32(head + 4);
   rec.host_ns = get_i64(head + 8);
   if (len > kMaxRecord || head[0] < 1 || head[0] > 3) {
-    error_ = "corrupt record (kind " + std::to_string(head[0]) + ", length " + std::to_string(len) + ")";
+    error_ = "corrupt record at byte " + std::to_string(at) + " (kind " + std::to_string(head[0]) + ", length " +
+             std::to_string(len) + ")";
     truncated_ = true;
     return std::nullopt;
   }
   rec.data.resize(len);
-  if (len > 0 && std::fread(rec.data.data(), 1, len, file_) != len) {
+  const std::size_t data = len > 0 ? std::fread(rec.data.data(), 1, len, file_) : 0;
+  if (data != len) {
+    error_ = "truncated record at byte " + std::to_string(at) + " (" + std::to_string(data) + " of " + std::to_string(len) +
+             " data bytes)";
     truncated_ = true;
     return std::nullopt;
   }
+  offset_ += sizeof head + len;
   return rec;
 }
 

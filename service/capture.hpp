@@ -58,7 +58,8 @@ class CaptureReader {
 
   bool open(const std::string& path, std::string& error);
   const std::string& header_json() const { return header_json_; }
-  // The next record; nullopt at the end. A truncated last record ends the file (truncated() = true).
+  // The next record; nullopt at the end. A truncated or corrupt record ends the file
+  // (truncated() = true, error() says what and at which byte offset).
   std::optional<CaptureRecord> next();
   bool truncated() const { return truncated_; }
   const std::string& error() const { return error_; }
@@ -68,6 +69,7 @@ class CaptureReader {
   std::string header_json_;
   bool truncated_ = false;
   std::string error_;
+  std::uint64_t offset_ = 0;  // of the next record
 };
 
 }  // namespace compass::service

@@ -3,7 +3,10 @@
 // pseudo-terminal, prints {"device":NAME,"pty":PATH,"link":LINK} like compass-sim, waits until a
 // program opens it, plays, and keeps the pty open --hold seconds before closing it (an unplug).
 // Bytes the daemon writes (GET_INFO, SET_RATES, ...) are read and discarded: a recording cannot
-// answer. Exit 0 when played, 2 when the file cannot be read, 64 on a usage error.
+// answer. A gap between records longer than kMaxStep is played as kMaxStep (and counted), so a
+// corrupt or clock-stepped timestamp cannot stall playback. Exit 0 when played, 2 when the file
+// cannot be read or is damaged (a truncated or corrupt record ends playback there; its header JSON
+// must parse), 64 on a usage error. Every message is one line of its own on stderr.
 #include <fcntl.h>
 #include <poll.h>
 #include <pty.h>
@@ -15,6 +18,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "service/capture.hpp"
@@ -24,13 +28,17 @@ using namespace compass::service;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-std::string json_field(const std::string& json, const std::string& key) {
-  const std::string needle = "\"" + key + "\":\"";
-  const auto p = json.find(needle);
-  if (p == std::string::npos) return {};
-  const auto start = p + needle.size();
-  const auto end = json.find('"', start);
-  return end == std::string::npos ? std::string() : json.substr(start, end - start);
+// The longest pause between two records that is played as recorded.
+constexpr std::int64_t kMaxStepNs = 10'000'000'000;
+
+// The recorded gap from one record to the next, bounded to [0, kMaxStepNs] without overflowing
+// on hostile timestamps; `over` counts the gaps that were cut.
+std::int64_t bounded_step_ns(std::int64_t from_ns, std::int64_t to_ns, std::uint64_t& over) {
+  if (to_ns <= from_ns) return 0;  // a clock stepped back: play at once
+  const auto gap = static_cast<std::uint64_t>(to_ns) - static_cast<std::uint64_t>(from_ns);
+  if (gap <= static_cast<std::uint64_t>(kMaxStepNs)) return static_cast<std::int64_t>(gap);
+  ++over;
+  return kMaxStepNs;
 }
 
 // Drains what the other side wrote; returns false once it has closed the slave (POLLHUP).
@@ -85,7 +93,12 @@ int main(int argc, char** argv) {
     std::cerr << "compass-replay: " << error << "\n";
     return 2;
   }
-  if (name.empty()) name = json_field(reader.header_json(), "device");
+  const auto header = nlohmann::json::parse(reader.header_json(), nullptr, false);
+  if (header.is_discarded() || !header.is_object()) {
+    std::cerr << "compass-replay: " << file << ": the header is not a JSON object\n";
+    return 2;
+  }
+  if (name.empty() && header.contains("device") && header["device"].is_string()) name = header["device"].get<std::string>();
   if (name.empty()) name = "replay0";
 
   int out = STDOUT_FILENO, master = -1;
@@ -128,14 +141,16 @@ int main(int argc, char** argv) {
     out = master;
   }
 
-  std::uint64_t bytes = 0, records = 0;
-  std::optional<std::int64_t> first_ns;
+  std::uint64_t bytes = 0, records = 0, long_steps = 0;
+  std::optional<std::int64_t> previous_ns;
+  double timeline_ns = 0.0;  // playback time of this record, recorded gaps bounded
   const auto start = Clock::now();
   while (auto rec = reader.next()) {
     if (rec->kind != CaptureRecordKind::kRx || rec->data.empty()) continue;
-    if (!first_ns) first_ns = rec->host_ns;
+    if (previous_ns) timeline_ns += static_cast<double>(bounded_step_ns(*previous_ns, rec->host_ns, long_steps));
+    previous_ns = rec->host_ns;
     if (speed > 0.0) {
-      const auto due = start + std::chrono::nanoseconds(static_cast<std::int64_t>(static_cast<double>(rec->host_ns - *first_ns) / speed));
+      const auto due = start + std::chrono::nanoseconds(static_cast<std::int64_t>(timeline_ns / speed));
       while (Clock::now() < due) {
         if (master >= 0) drain(master);
         std::this_thread::sleep_until(std::min(due, Clock::now() + std::chrono::milliseconds(5)));
@@ -148,7 +163,6 @@ int main(int argc, char** argv) {
     bytes += rec->data.size();
     ++records;
   }
-  if (reader.truncated()) std::cerr << "compass-replay: " << file << " ends in a truncated record " << reader.error() << "\n";
   if (master >= 0) {
     const auto until = Clock::now() + std::chrono::duration<double>(hold_s);
     while (Clock::now() < until) {
@@ -159,5 +173,13 @@ int main(int argc, char** argv) {
     if (!link.empty()) std::filesystem::remove(link);
   }
   std::cerr << "compass-replay: " << records << " records, " << bytes << " bytes\n";
+  if (long_steps > 0) {
+    std::cerr << "compass-replay: " << long_steps << " gap(s) between records longer than " << kMaxStepNs / 1'000'000'000
+              << " s played as " << kMaxStepNs / 1'000'000'000 << " s\n";
+  }
+  if (reader.truncated()) {
+    std::cerr << "compass-replay: " << file << ": " << reader.error() << "; playback stopped there\n";
+    return 2;
+  }
   return 0;
 }
