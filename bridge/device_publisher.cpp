@@ -158,6 +158,7 @@ void DevicePublisher::unregister_all() {
     wrote = false;
     typename std::remove_cvref_t<decltype(writer)>::sample_type key{};
     stamp(key);
+    (void)writer.dispose(key);
     (void)writer.unregister_instance(key);
   };
   unreg(raw_imu_, wrote_[kImu]);
@@ -172,6 +173,7 @@ void DevicePublisher::unregister_all() {
     compass_msg_Attitude key{};
     stamp(key);
     key.source = source == 1 ? compass_msg_HOST : compass_msg_DEVICE;
+    (void)attitude_.dispose(key);
     (void)attitude_.unregister_instance(key);
   }
 }

@@ -51,7 +51,7 @@ class DevicePublisher {
  public:
   // Throws dds::Error when a writer cannot be created (a broken DDS set-up, not a device problem).
   DevicePublisher(BridgeDomain& domain, DevicePublisherSettings settings);
-  ~DevicePublisher();  // unregisters every instance this publisher wrote (readers see them go)
+  ~DevicePublisher();  // disposes and unregisters every instance this publisher wrote
   DevicePublisher(const DevicePublisher&) = delete;
   DevicePublisher& operator=(const DevicePublisher&) = delete;
 
@@ -65,7 +65,8 @@ class DevicePublisher {
   dds_return_t publish(compass_msg_DeviceStatus sample);
   dds_return_t publish(compass_msg_Calibration sample);
 
-  // Unregister all instances now (clean shutdown or device removal); the destructor does it too.
+  // Dispose and unregister all instances now (clean shutdown or device removal): readers see the
+  // device removed (NOT_ALIVE_DISPOSED), not lost. The destructor does it too.
   void unregister_all();
 
   PublisherCounters counters() const;

@@ -14,7 +14,8 @@ nanoseconds deadline_for_rate(double rate_hz) {
 
 dds::Qos telemetry_writer(double rate_hz) {
   dds::Qos q;
-  q.reliable(nanoseconds(0)).keep_last(kTelemetryDepth).volatile_durability().liveliness_automatic(kLivelinessLease);
+  q.reliable(nanoseconds(0)).keep_last(kTelemetryDepth).volatile_durability().liveliness_automatic(kLivelinessLease)
+      .autodispose_unregistered(false);
   const nanoseconds deadline = deadline_for_rate(rate_hz);
   if (deadline != nanoseconds::max()) q.deadline(deadline);
   return q;
@@ -29,7 +30,7 @@ dds::Qos telemetry_reader() {
 dds::Qos state_writer() {
   dds::Qos q;
   q.reliable(nanoseconds(0)).keep_last(1).transient_local().liveliness_automatic(kLivelinessLease)
-      .autodispose_unregistered(true);
+      .autodispose_unregistered(false);
   return q;
 }
 

@@ -14,9 +14,12 @@
 // max_blocking_time 0: a stuck subscriber never blocks an Asio thread; a write that would have to
 // wait fails with DDS_RETCODE_TIMEOUT and is counted (dds::WriterCounters::timed_out).
 // Keep-last 1 with TRANSIENT_LOCAL: a late subscriber gets the newest state of every device at once.
-// Liveliness: when a daemon dies, its writers lose liveliness after the lease and their instances
-// become NOT_ALIVE_NO_WRITERS, so its devices disappear; a clean stop unregisters them at once.
-// Writers autodispose unregistered instances (the DDS default): a removed device is gone, not stale.
+// Liveliness: when a daemon dies or stays paused past the lease, its writers lose liveliness and
+// their instances become NOT_ALIVE_NO_WRITERS (the device may be fine, its daemon is not); a pause
+// shorter than the lease changes nothing. A clean stop or a removed device disposes every instance
+// and then unregisters it (DevicePublisher::unregister_all): NOT_ALIVE_DISPOSED, gone on purpose.
+// Writers do not autodispose: Cyclone applies autodispose to the unregistration it implies when a
+// writer is lost, which would make a crashed daemon look like removed devices.
 #pragma once
 
 #include "bridge/dds/qos.hpp"
