@@ -15,10 +15,11 @@ add_dependencies(test_bridge_stuck_reader compass-echo)
 # Own main (the binary re-runs itself as the dying publisher).
 add_executable(test_bridge_liveliness test_liveliness.cpp)
 compass_warnings(test_bridge_liveliness)
-target_link_libraries(test_bridge_liveliness PRIVATE compass_bridge compass_bridge_test_support GTest::gtest)
+target_link_libraries(test_bridge_liveliness PRIVATE compass_bridge compass_bridge_test_support compass_gtest_main)
 target_compile_definitions(test_bridge_liveliness PRIVATE COMPASS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_test(NAME test_bridge_liveliness COMMAND test_bridge_liveliness WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(test_bridge_liveliness PROPERTIES LABELS integration TIMEOUT 120)
+compass_test_properties(test_bridge_liveliness)
 
 if(COMPASS_BENCHMARKS)
   add_executable(bench_bridge bench_bridge.cpp)

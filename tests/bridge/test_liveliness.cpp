@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include "skip_exit.hpp"
+
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -175,5 +177,6 @@ TEST_F(Liveliness, APauseLongerThanTheLeaseIsNoWritersThenAliveAgain) {
 int main(int argc, char** argv) {
   compass::self_path = argv[0];
   ::testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
+  compass::test::leave_out_unless_filtered("LivelinessHelper.*");
+  return compass::test::skip_aware_exit(RUN_ALL_TESTS());
 }

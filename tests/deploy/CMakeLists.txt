@@ -15,9 +15,10 @@ endif()
 # The LAN profile inside a network namespace of its own (label lan: not part of the sanitizer run).
 add_executable(test_lan_profile test_lan_profile.cpp)
 compass_warnings(test_lan_profile)
-target_link_libraries(test_lan_profile PRIVATE compass_bridge GTest::gtest)
+target_link_libraries(test_lan_profile PRIVATE compass_bridge compass_gtest_main)
 target_compile_definitions(test_lan_profile PRIVATE COMPASS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   COMPASS_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 add_dependencies(test_lan_profile compass-echo)
 add_test(NAME test_lan_profile COMMAND test_lan_profile WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(test_lan_profile PROPERTIES LABELS lan TIMEOUT 120)
+compass_test_properties(test_lan_profile)

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "skip_exit.hpp"
+
 #include <sys/wait.h>
 
 #include <chrono>
@@ -96,5 +98,6 @@ TEST(LanProfile, TwoProcessesDiscoverEachOtherByMulticast) {
 int main(int argc, char** argv) {
   self_path = argv[0];
   ::testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
+  compass::test::leave_out_unless_filtered("LanHelper.*");
+  return compass::test::skip_aware_exit(RUN_ALL_TESTS());
 }

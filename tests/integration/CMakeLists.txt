@@ -3,7 +3,7 @@
 set(compass_integration_programs compassd compass-sim compass-echo compass-replay compass-ctl)
 compass_gtest(NAME test_compassd_e2e SOURCES test_compassd_e2e.cpp LIBS compass_bridge LABELS integration TIMEOUT 120)
 add_dependencies(test_compassd_e2e ${compass_integration_programs})
-set_tests_properties(test_compassd_e2e PROPERTIES ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_SOURCE_DIR}/deploy/cyclonedds/loopback.xml")
+set_property(TEST test_compassd_e2e APPEND PROPERTY ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_SOURCE_DIR}/deploy/cyclonedds/loopback.xml")
 compass_gtest(NAME test_compassd_frame SOURCES test_compassd_frame.cpp LIBS compass_bridge LABELS integration TIMEOUT 120)
 add_dependencies(test_compassd_frame ${compass_integration_programs})
 compass_gtest(NAME test_compassd_faults SOURCES test_compassd_faults.cpp LIBS compass_bridge LABELS integration TIMEOUT 120)
