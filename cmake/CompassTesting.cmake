@@ -1,7 +1,9 @@
 # compass_gtest(NAME name SOURCES ... LIBS ... [LABELS unit|integration|accuracy|lan|qemu ...])
 # One GoogleTest executable in build/bin, registered with CTest under its labels.
 # The test's working directory is the source tree's root, so ../shared/data is reachable.
-# Skips are reported as skipped (exit 77, tests/common/skip_exit.hpp).
+# Every test runs in a network namespace of its own (tests/common/isolated_netns.sh) and reports
+# skips as skipped (exit 77, tests/common/skip_exit.hpp).
+set(COMPASS_TEST_ISOLATION ${CMAKE_CURRENT_LIST_DIR}/../tests/common/isolated_netns.sh)
 
 # CTest properties every test shares, also for tests added with add_test by hand: skips shown as
 # skipped, and the qemu and lan tiers marked required (under CI=true their skip is a failure).
@@ -29,7 +31,7 @@ function(compass_gtest)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
-  add_test(NAME ${T_NAME} COMMAND ${T_NAME} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  add_test(NAME ${T_NAME} COMMAND ${COMPASS_TEST_ISOLATION} $<TARGET_FILE:${T_NAME}> WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
   compass_test_properties(${T_NAME})
 endfunction()

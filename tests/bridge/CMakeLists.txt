@@ -17,7 +17,8 @@ add_executable(test_bridge_liveliness test_liveliness.cpp)
 compass_warnings(test_bridge_liveliness)
 target_link_libraries(test_bridge_liveliness PRIVATE compass_bridge compass_bridge_test_support compass_gtest_main)
 target_compile_definitions(test_bridge_liveliness PRIVATE COMPASS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-add_test(NAME test_bridge_liveliness COMMAND test_bridge_liveliness WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+add_test(NAME test_bridge_liveliness COMMAND ${COMPASS_TEST_ISOLATION} $<TARGET_FILE:test_bridge_liveliness>
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(test_bridge_liveliness PROPERTIES LABELS integration TIMEOUT 120)
 compass_test_properties(test_bridge_liveliness)
 

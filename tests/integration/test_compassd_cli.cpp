@@ -2,6 +2,7 @@
 // the allowed names, a configuration that is not a regular file is refused at once, and with no
 // device at all compassd says in one line how to add one and keeps running.
 #include <gtest/gtest.h>
+#include <net/if.h>
 
 #include <filesystem>
 #include <fstream>
@@ -67,4 +68,20 @@ TEST(CompassdCli, NoDevicesSaysHowToAddOneInOneLineAndKeepsRunning) {
     EXPECT_EQ(exit_code(d.wait(10s)), 0);
   }
   fs::remove_all(dir);
+}
+
+// Under ctest every test has a network namespace of its own (tests/common/isolated_netns.sh): its
+// DDS traffic on loopback meets no other test and no other program.
+TEST(TestIsolation, ThisTestRunsInANetworkNamespaceOfItsOwn) {
+  const char* netns = std::getenv("COMPASS_TEST_NETNS");
+  if (netns == nullptr) GTEST_SKIP() << "not started by ctest";
+  if (std::string(netns) == "shared") GTEST_SKIP() << "no network namespace could be made here";
+  // The parent is ctest itself (the wrapper execs), in the namespace every other program shares.
+  EXPECT_NE(fs::read_symlink("/proc/self/ns/net"), fs::read_symlink("/proc/" + std::to_string(getppid()) + "/ns/net"));
+  std::vector<std::string> interfaces;
+  if (struct if_nameindex* all = if_nameindex()) {
+    for (const struct if_nameindex* i = all; i->if_index != 0; ++i) interfaces.push_back(i->if_name);
+    if_freenameindex(all);
+  }
+  EXPECT_EQ(interfaces, std::vector<std::string>{"lo"});
 }
