@@ -1,6 +1,6 @@
 // The deploy/ files as installed: `cmake --install --prefix STAGE`, then the unit checked by
 // systemd-analyze verify (ExecStart pointing into STAGE) with the directives the issue requires,
-// its `systemd-analyze security --offline=true` exposure printed (a figure, not asserted), the
+// its `systemd-analyze security --offline=true` exposure printed and held at 2.0 or below, the
 // sysusers entry by systemd-sysusers --dry-run, the udev rule's key lines, the Cyclone profiles,
 // and the example compassd.toml through compassd's own configuration parser.
 #include <gtest/gtest.h>
@@ -110,9 +110,10 @@ TEST_F(StagedInstall, ReportsTheSecurityExposure) {
   std::smatch m;
   ASSERT_TRUE(std::regex_search(r.out, m, std::regex("Overall exposure level for compassd.service: ([0-9.]+) (\\w+)")))
       << r.out;
-  // The figure for the report; not asserted beyond being parsed.
   std::printf("systemd-analyze security --offline=true: exposure %s %s\n", m[1].str().c_str(), m[2].str().c_str());
   RecordProperty("exposure", m[1].str());
+  // The hardening of the unit is kept, not only reported: a loosened option raises the score.
+  EXPECT_LE(std::stod(m[1].str()), 2.0) << r.out;
 }
 
 TEST_F(StagedInstall, SysusersCreatesCompassdInDialout) {
