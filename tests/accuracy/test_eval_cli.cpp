@@ -1,6 +1,8 @@
 // compass-eval as a user runs it: JSON lines on stdout, exit codes.
 #include <gtest/gtest.h>
 
+#include "run_command.hpp"
+
 #include <sys/wait.h>
 
 #include <cstdio>
@@ -14,16 +16,8 @@ struct CliResult {
   std::string out;
 };
 CliResult run_eval(const std::string& args) {
-  const std::string cmd = std::string(COMPASS_BIN_DIR) + "/compass-eval " + args + " 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  CliResult r{-1, {}};
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
+  const auto r = compass::test::run_command(std::string(COMPASS_BIN_DIR) + "/compass-eval " + args + " 2>/dev/null");
+  return {r.exit_code, r.out};
 }
 }  // namespace
 

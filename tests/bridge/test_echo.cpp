@@ -5,6 +5,7 @@
 #include "bridge/device_publisher.hpp"
 #include "dds_wait.hpp"
 #include "loopback_env.hpp"
+#include "run_command.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -39,16 +40,10 @@ template <class F>
 Run run_echo(const std::string& args, F&& while_running) {
   const std::string cmd = std::string(COMPASS_BIN_DIR) + "/compass-echo --domain " +
                           std::to_string(test::test_domain()) + " " + args;
-  FILE* p = popen(cmd.c_str(), "r");
-  EXPECT_NE(p, nullptr);
+  const auto c = test::run_command(cmd, while_running);
   Run r;
-  if (!p) return r;
-  while_running();
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.exit_code = c.exit_code;
+  r.out = c.out;
   return r;
 }
 Run run_echo(const std::string& args) {

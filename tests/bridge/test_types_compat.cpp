@@ -8,6 +8,7 @@
 #include "bridge/qos_profiles.hpp"
 #include "dds_wait.hpp"
 #include "loopback_env.hpp"
+#include "run_command.hpp"
 
 #include <gtest/gtest.h>
 
@@ -22,15 +23,7 @@ namespace {
 
 namespace qp = bridge::qos_profiles;
 
-std::string run(const std::string& command) {
-  std::string out;
-  FILE* p = popen(command.c_str(), "r");
-  if (!p) return out;
-  char buf[256];
-  while (std::fgets(buf, sizeof buf, p)) out += buf;
-  pclose(p);
-  return out;
-}
+std::string run(const std::string& command) { return test::run_command(command).out; }
 
 std::string peer(const std::string& args) {
   return run(std::string(COMPASS_BIN_DIR) + "/status_v1_peer " + args + " 2>&1");

@@ -20,6 +20,8 @@
 #include <thread>
 #include <vector>
 
+#include "run_command.hpp"
+
 extern char** environ;
 
 namespace {
@@ -56,17 +58,13 @@ TEST(CompassCalibrateE2E, CalibratesALiveSimulatedCompassThroughCompassd) {
   ASSERT_GT(daemon, 0);
   const std::string cmd = kBin + "/compass-calibrate --device sim0 --domain 57 --duration 40 --min-duration 25 --yes --json --plot " +
                           dir + "/plot.svg --latitude 45.75 --longitude 126.65 --height 150 2>" + dir + "/cal.err";
-  FILE* p = popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::string out;
-  std::array<char, 8192> buf{};
-  while (fgets(buf.data(), int(buf.size()), p)) out += buf.data();
-  const int st = pclose(p);
+  const auto calibrate = compass::test::run_command(cmd);
+  const std::string& out = calibrate.out;
   kill(daemon, SIGTERM);
   int ds = 0;
   waitpid(daemon, &ds, 0);
-  ASSERT_TRUE(WIFEXITED(st));
-  const int status = WEXITSTATUS(st);
+  ASSERT_GE(calibrate.exit_code, 0) << "compass-calibrate did not exit normally, wait status " << calibrate.wait_status;
+  const int status = calibrate.exit_code;
   ASSERT_FALSE(out.empty()) << "compass-calibrate printed nothing; exit " << status;
   const auto j = nlohmann::json::parse(out);
   EXPECT_EQ(j["device_id"], "cal/sim0");

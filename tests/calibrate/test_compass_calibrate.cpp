@@ -14,6 +14,8 @@
 
 #include "../fusion/synthetic.hpp"
 
+#include "run_command.hpp"
+
 namespace {
 
 struct CmdResult {
@@ -22,14 +24,10 @@ struct CmdResult {
 };
 
 CmdResult run(const std::string& args) {
+  const auto c = compass::test::run_command(std::string(COMPASS_BIN_DIR) + "/compass-calibrate " + args + " 2>/dev/null");
   CmdResult r;
-  const std::string cmd = std::string(COMPASS_BIN_DIR) + "/compass-calibrate " + args + " 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), int(buf.size()), p)) r.out += buf.data();
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  r.status = c.exit_code;
+  r.out = c.out;
   return r;
 }
 

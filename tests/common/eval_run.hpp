@@ -2,13 +2,11 @@
 // of tests/eval_*.
 #pragma once
 
-#include <sys/wait.h>
-
-#include <array>
-#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+#include "run_command.hpp"
 
 namespace eval_common {
 
@@ -21,14 +19,9 @@ struct EvalRun {
 
 inline EvalRun run(const std::string& args) {
   EvalRun r;
-  const std::string cmd = std::string(COMPASS_BIN_DIR) + "/compass-eval " + args;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  std::string all;
-  while (fgets(buf.data(), int(buf.size()), p)) all += buf.data();
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  const auto c = compass::test::run_command(std::string(COMPASS_BIN_DIR) + "/compass-eval " + args);
+  const std::string& all = c.out;
+  r.status = c.exit_code;
   std::size_t pos = 0;
   while (pos < all.size()) {
     const std::size_t nl = all.find('\n', pos);

@@ -19,6 +19,8 @@
 #include <sstream>
 #include <string>
 
+#include "run_command.hpp"
+
 #ifdef COMPASS_HAVE_SERVICE_CONFIG
 #include "service/config.hpp"
 #endif
@@ -33,15 +35,8 @@ struct Result {
 };
 
 Result run(const std::string& cmd) {
-  Result r;
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
+  const auto c = compass::test::run_command(cmd + " 2>&1");
+  return {c.exit_code, c.out};
 }
 
 bool have_program(const std::string& name) { return run("command -v " + name).rc == 0; }

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "run_command.hpp"
 #include "skip_exit.hpp"
 
 #include <sys/wait.h>
@@ -26,15 +27,8 @@ struct Result {
 };
 
 Result run(const std::string& cmd) {
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
+  const auto c = compass::test::run_command(cmd);
+  return {c.exit_code, c.out};
 }
 
 std::string lan_uri() { return std::string("file://") + COMPASS_SOURCE_DIR + "/deploy/cyclonedds/lan.xml"; }

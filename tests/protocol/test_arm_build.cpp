@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <string>
 
+#include "run_command.hpp"
+
 namespace {
 
 const std::string kSource = COMPASS_SOURCE_DIR;
@@ -15,16 +17,9 @@ const std::string kSource = COMPASS_SOURCE_DIR;
 bool have(const char* tool) { return std::system((std::string("command -v ") + tool + " >/dev/null 2>&1").c_str()) == 0; }
 
 std::string run(const std::string& cmd, int* status) {
-  std::string out;
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) {
-    *status = -1;
-    return out;
-  }
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  *status = pclose(p);
-  return out;
+  const auto c = compass::test::run_command(cmd + " 2>&1");
+  *status = c.wait_status;
+  return c.out;
 }
 
 TEST(ArmBuild, ProtocolCompilesForCortexM3WithoutHeapExceptionsOrRtti) {

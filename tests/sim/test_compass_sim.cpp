@@ -15,6 +15,8 @@
 #include <sstream>
 #include <string>
 
+#include "run_command.hpp"
+
 namespace {
 
 const std::string kBin = COMPASS_BIN_DIR;
@@ -27,13 +29,8 @@ struct RunResult {
 };
 
 RunResult run(const std::string& cmd) {
-  RunResult r{{}, -1};
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 65536> buf{};
-  for (std::size_t n; (n = std::fread(buf.data(), 1, buf.size(), p)) > 0;) r.out.append(buf.data(), n);
-  r.status = ::pclose(p);
-  return r;
+  auto c = compass::test::run_command(cmd);
+  return {std::move(c.out), c.wait_status};  // the wait status: the tests look at WEXITSTATUS themselves
 }
 
 std::filesystem::path temp_dir(const std::string& name) {
