@@ -36,3 +36,12 @@ endif()
 # The register-free arithmetic of firmware/stm32 (baud divisor, I2C timing, watchdog, stall clock).
 compass_gtest(NAME test_stm32_timing SOURCES test_stm32_timing.cpp LIBS compass_protocol LABELS unit)
 compass_gtest(NAME test_byte_ring SOURCES test_byte_ring.cpp LIBS compass_protocol LABELS unit)
+
+# compass-qemu.elf feeding compassd through QEMU's -serial pty, the attitude read on DDS (label qemu).
+compass_gtest(NAME test_qemu_compassd SOURCES test_qemu_compassd.cpp LIBS compass_qemu_runner compass_bridge
+  LABELS qemu TIMEOUT 120)
+target_compile_definitions(test_qemu_compassd PRIVATE COMPASS_FIRMWARE_DIR="${COMPASS_FIRMWARE_DIR}")
+add_dependencies(test_qemu_compassd compassd)
+if(TARGET compass_firmware)
+  add_dependencies(test_qemu_compassd compass_firmware)
+endif()
