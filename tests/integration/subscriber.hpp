@@ -66,6 +66,7 @@ class Subscriber {
       // the reader (keep-last 1) then makes no separate invalid sample for the unregistration.
       if (s.info.instance_state == DDS_IST_ALIVE) gone.erase(s.data.device_id);
       else gone.insert(s.data.device_id);
+      instance_state[s.data.device_id] = s.info.instance_state;
     }
     for (auto& s : info_.take()) {
       if (s.info.valid_data) info[s.data.device_id] = s.data;
@@ -83,6 +84,7 @@ class Subscriber {
   std::map<std::string, std::vector<compass_msg_LinkState>> states;
   std::map<std::string, compass_msg_DeviceInfo> info;
   std::set<std::string> gone;
+  std::map<std::string, dds_instance_state_t> instance_state;  // of the device_status instance
 
  private:
   bridge::BridgeDomain domain_;

@@ -1,10 +1,12 @@
 // Link faults injected by compass-sim (bit errors, dropped bytes, garbage bursts, unplug/replug
 // every 2 s): compassd's counters rise, no damaged sample is published (every published RAW_IMU
 // equals a sample the simulator generated, per its truth file), and every replug is followed by
-// STREAMING again.
+// STREAMING again. Faults of the processes themselves: a killed simulator child is restarted, and
+// a killed daemon's devices read as lost (NO_WRITERS), a stopped one's as removed (DISPOSED).
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -176,5 +178,37 @@ TEST(CompassdFaults, ADeadSimulatorIsRestartedWhileItsDevicesShowDisconnected) {
   daemon.signal(SIGTERM);
   const auto st = daemon.wait(10s);
   EXPECT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0);
+  fs::remove_all(dir);
+}
+
+// How a daemon leaves decides what readers see: SIGKILL (a crash) is a lost writer, its devices
+// NOT_ALIVE_NO_WRITERS after the liveliness lease; SIGTERM is a clean stop, its devices DISPOSED.
+TEST(CompassdFaults, AKilledDaemonsDevicesHaveNoWritersACleanStopDisposesThem) {
+  setenv("CYCLONEDDS_URI", kLoopback.c_str(), 1);
+  const std::string dir = scratch_dir("compassd-leave");
+  Subscriber sub;
+  for (const int sig : {SIGKILL, SIGTERM}) {
+    const std::string host = (sig == SIGKILL ? "kil" : "trm") + std::to_string(getpid());
+    const std::string id = host + "/sim0";
+    ChildProcess daemon({kBin + "/compassd", "--simulate", "1", "--hostname", host}, dir + "/compassd.out",
+                        dir + "/compassd.err", {{"CYCLONEDDS_URI", kLoopback}});
+    ASSERT_TRUE(wait_until([&] { return sub.streaming(id); }, 15s)) << read_file(dir + "/compassd.err");
+    const std::string log = read_file(dir + "/compassd.err");
+    const pid_t sim = log.find("(pid ") == std::string::npos ? -1 : static_cast<pid_t>(std::stol(log.substr(log.find("(pid ") + 5)));
+    const auto t0 = std::chrono::steady_clock::now();
+    daemon.signal(sig);
+    daemon.wait(10s);
+    // A killed daemon cannot stop its simulator; it must not outlive the test.
+    if (sim > 0 && !wait_until([&] { return kill(sim, 0) != 0; }, 5s)) kill(sim, SIGKILL);
+    ASSERT_TRUE(wait_until([&] {
+      sub.poll();
+      return sub.gone.count(id) > 0;
+    }, 20s)) << strsignal(sig);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("compassd %s: its device not alive after %.2f s (instance state %d)\n", strsignal(sig), seconds,
+                static_cast<int>(sub.instance_state[id]));
+    EXPECT_EQ(sub.instance_state[id], sig == SIGKILL ? DDS_IST_NOT_ALIVE_NO_WRITERS : DDS_IST_NOT_ALIVE_DISPOSED)
+        << strsignal(sig);
+  }
   fs::remove_all(dir);
 }
