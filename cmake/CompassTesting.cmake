@@ -3,7 +3,7 @@
 # The test's working directory is the source tree's root, so ../shared/data is reachable.
 # Every test runs in a network namespace of its own (tests/common/isolated_netns.sh) and reports
 # skips as skipped (exit 77, tests/common/skip_exit.hpp).
-set(COMPASS_TEST_ISOLATION ${CMAKE_CURRENT_LIST_DIR}/../tests/common/isolated_netns.sh)
+set(COMPASS_TEST_ISOLATION ${CMAKE_SOURCE_DIR}/tests/common/isolated_netns.sh)
 
 # CTest properties every test shares, also for tests added with add_test by hand: skips shown as
 # skipped, and the qemu and lan tiers marked required (under CI=true their skip is a failure).

@@ -27,7 +27,8 @@ if(COMPASS_BENCHMARKS)
   compass_warnings(bench_bridge)
   target_link_libraries(bench_bridge PRIVATE compass_bridge benchmark::benchmark)
   target_compile_definitions(bench_bridge PRIVATE COMPASS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  add_test(NAME bench_bridge COMMAND bench_bridge --benchmark_min_time=0.01 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  add_test(NAME bench_bridge COMMAND ${COMPASS_TEST_ISOLATION} $<TARGET_FILE:bench_bridge> --benchmark_min_time=0.01
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(bench_bridge PROPERTIES LABELS bench)
 endif()
 

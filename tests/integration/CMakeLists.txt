@@ -23,7 +23,8 @@ if(COMPASS_BENCHMARKS)
   target_compile_definitions(bench_compassd_e2e PRIVATE COMPASS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                              COMPASS_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
   add_dependencies(bench_compassd_e2e ${compass_integration_programs})
-  add_test(NAME bench_compassd_e2e COMMAND bench_compassd_e2e WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  add_test(NAME bench_compassd_e2e COMMAND ${COMPASS_TEST_ISOLATION} $<TARGET_FILE:bench_compassd_e2e>
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(bench_compassd_e2e PROPERTIES LABELS bench TIMEOUT 180)
 endif()
 compass_gtest(NAME test_ctl_calibration_file SOURCES test_ctl_calibration_file.cpp LIBS nlohmann_json::nlohmann_json
