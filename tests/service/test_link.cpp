@@ -224,6 +224,6 @@ TEST(TtyOpen, ErrorsCarryTheirLikelyCause) {
   close(fds[0]);
   waitpid(pid, nullptr, 0);
   std::filesystem::remove(file);
-  if (getuid() != 0) GTEST_SKIP() << "needs root to drop to an unprivileged user";
+  if (getuid() != 0 || denied == "setuid failed") GTEST_SKIP() << "needs real root to drop to an unprivileged user";
   EXPECT_NE(denied.find("Permission denied (dialout group? udev rule?)"), std::string::npos) << denied;
 }
