@@ -13,3 +13,4 @@ compass_gtest(NAME test_nmea_config SOURCES test_nmea_config.cpp LIBS compass_se
 compass_gtest(NAME test_service_device_defaults SOURCES test_device_defaults.cpp LIBS compass_service_base LABELS unit)
 compass_gtest(NAME test_nmea_output SOURCES test_nmea_output.cpp LIBS compass_daemon LABELS unit)
 compass_gtest(NAME test_logging SOURCES test_logging.cpp LIBS compass_session LABELS unit)
+compass_gtest(NAME test_simulation SOURCES test_simulation.cpp LIBS compass_daemon LABELS unit)
