@@ -23,6 +23,12 @@ option(COMPASS_FIRMWARE "Build the ARM firmware images when arm-none-eabi-gcc is
 set(COMPASS_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
     "The shared/ folder with BROAD and WMM data (tests read ../shared/data)")
 
+# Installed like a Debian package by default (the .debs are built from this install): prefix /usr,
+# so GNUInstallDirs gives the multiarch libdir (lib/x86_64-linux-gnu) that Debian's tools search.
+if(CMAKE_INSTALL_PREFIX_INITIALIZED_TO_DEFAULT)
+  set(CMAKE_INSTALL_PREFIX /usr CACHE PATH "Install prefix" FORCE)
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 include(CompassWarnings)
 include(CompassSanitizers)
@@ -57,6 +63,9 @@ if(COMPASS_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
 
+# An install() without a COMPONENT is a client's: it lands in the compass-tools package.
+set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME tools)
+
 add_subdirectory(firmware)
 add_subdirectory(idl)
 add_subdirectory(bridge)
@@ -64,3 +73,5 @@ add_subdirectory(service)
 add_subdirectory(clients)
 add_subdirectory(deploy)
 add_subdirectory(tests)
+
+include(CompassPackaging)

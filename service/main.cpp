@@ -37,10 +37,14 @@ std::string find_loopback_profile() {
   return {};
 }
 
+// compass-sim: beside compassd in a build tree (build/bin), in ../bin when installed (compassd in
+// PREFIX/sbin, compass-sim in PREFIX/bin), else the one in /usr/bin.
 std::string find_sim() {
-  const fs::path beside = exe_dir() / "compass-sim";
-  if (access(beside.c_str(), X_OK) == 0) return beside.string();
-  return "compass-sim";
+  const fs::path candidates[] = {exe_dir() / "compass-sim", exe_dir() / "../bin/compass-sim", "/usr/bin/compass-sim"};
+  for (const auto& c : candidates) {
+    if (access(c.c_str(), X_OK) == 0) return fs::weakly_canonical(c).string();
+  }
+  return candidates[0].string();  // the error then names where it was looked for first
 }
 
 int print_errors(const ConfigResult& r) {
@@ -60,7 +64,7 @@ int main(int argc, char** argv) {
   app.add_option("--check-config", check_path, "validate a configuration file and exit (0 valid, 2 errors)");
   app.add_option("--simulate", simulate, "start compass-sim with N simulated compasses on ptys")->check(CLI::Range(1u, 256u));
   app.add_option("--sim-arg", sim_args, "extra argument for compass-sim (repeatable), e.g. --sim-arg=--ber=1e-5");
-  app.add_option("--sim-path", sim_path, "the compass-sim executable (default: beside compassd)");
+  app.add_option("--sim-path", sim_path, "the compass-sim executable (default: beside compassd, else ../bin/compass-sim)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|critical|off (overrides the file)");
   app.add_option("--hostname", hostname, "host name used in default device ids (default: this machine's)");
   app.add_flag("--commands", commands, "accept commands from DDS (overrides [commands] enabled)");

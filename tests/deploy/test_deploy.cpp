@@ -73,14 +73,15 @@ TEST_F(StagedInstall, PutsEverythingWhereDebianExpectsIt) {
   for (const char* f : {"lib/systemd/system/compassd.service", "lib/sysusers.d/compassd.conf",
                         "lib/udev/rules.d/70-compassd.rules", "etc/compassd/compassd.toml",
                         "share/compassd/cyclonedds/lan.xml", "share/compassd/cyclonedds/loopback.xml",
-                        "share/compassd/compassd.toml.example", "share/doc/compassd/README.md", "bin/compass-echo"}) {
+                        "share/compassd/compassd.toml.example", "share/doc/compassd/README.md", "sbin/compassd",
+                        "bin/compass-sim", "bin/compass-echo"}) {
     EXPECT_TRUE(fs::exists(stage_ / f)) << f;
   }
 }
 
 TEST_F(StagedInstall, UnitHasTheRequiredDirectivesAndPointsIntoTheStage) {
   const std::string u = read_file(unit());
-  const std::string exec = "ExecStart=" + (stage_ / "bin/compassd").string() + " --config " +
+  const std::string exec = "ExecStart=" + (stage_ / "sbin/compassd").string() + " --config " +
                            (stage_ / "etc/compassd/compassd.toml").string() + "\n";
   EXPECT_NE(u.find(exec), std::string::npos) << u;
   EXPECT_NE(u.find("file://" + (stage_ / "share/compassd/cyclonedds/lan.xml").string()), std::string::npos);
@@ -97,7 +98,7 @@ TEST_F(StagedInstall, UnitHasTheRequiredDirectivesAndPointsIntoTheStage) {
 
 TEST_F(StagedInstall, SystemdAnalyzeVerifiesTheUnit) {
   if (!have_program("systemd-analyze")) GTEST_SKIP() << "systemd-analyze not installed";
-  if (!fs::exists(stage_ / "bin/compassd"))
+  if (!fs::exists(stage_ / "sbin/compassd"))
     GTEST_SKIP() << "compassd is not built in this tree (service/ of h-service not merged): ExecStart cannot be verified";
   const Result r = run("systemd-analyze verify " + unit().string());
   EXPECT_EQ(r.rc, 0) << r.out;
