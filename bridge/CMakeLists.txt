@@ -9,6 +9,7 @@ add_library(compass_bridge STATIC
   duplicate_watch.cpp
   link_decoder.cpp
   qos_profiles.cpp
+  ros2_diagnostics.cpp
   ros2_twins.cpp
   sample_mapper.cpp)
 target_include_directories(compass_bridge PUBLIC ${CMAKE_SOURCE_DIR})

@@ -50,4 +50,13 @@ const BridgeDomain::Ros2Topics& BridgeDomain::ros2_topics(const std::string& ns)
   return *slot;
 }
 
+const dds::Topic<diagnostic_msgs_msg_dds__DiagnosticArray_>& BridgeDomain::ros2_diagnostics() {
+  std::lock_guard lock(ros2_mutex_);
+  if (!ros2_diagnostics_) {
+    ros2_diagnostics_ = std::make_unique<dds::Topic<diagnostic_msgs_msg_dds__DiagnosticArray_>>(
+        participant_, tn::kRos2Diagnostics);
+  }
+  return *ros2_diagnostics_;
+}
+
 }  // namespace compass::bridge

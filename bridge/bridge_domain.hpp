@@ -46,6 +46,8 @@ class BridgeDomain {
     dds::Topic<sensor_msgs_msg_dds__Temperature_> temperature;
   };
   const Ros2Topics& ros2_topics(const std::string& ns);
+  // rt/diagnostics, made on first use (only devices with a ROS 2 namespace publish there).
+  const dds::Topic<diagnostic_msgs_msg_dds__DiagnosticArray_>& ros2_diagnostics();
 
  private:
   // Member order is construction order: the domain (when configured explicitly) first.
@@ -62,6 +64,7 @@ class BridgeDomain {
   dds::Topic<compass_msg_CommandReply> command_reply_;
   std::mutex ros2_mutex_;
   std::map<std::string, std::unique_ptr<Ros2Topics>> ros2_;
+  std::unique_ptr<dds::Topic<diagnostic_msgs_msg_dds__DiagnosticArray_>> ros2_diagnostics_;
 };
 
 }  // namespace compass::bridge

@@ -1,6 +1,7 @@
 #include "bridge/device_publisher.hpp"
 
 #include "bridge/qos_profiles.hpp"
+#include "bridge/ros2_diagnostics.hpp"
 
 #include <algorithm>
 #include <cstring>
@@ -39,12 +40,14 @@ struct DevicePublisher::Ros2Writers {
         imu(domain.participant(), topics.imu, &qos),
         mag(domain.participant(), topics.mag, &qos),
         pressure(domain.participant(), topics.pressure, &qos),
-        temperature(domain.participant(), topics.temperature, &qos) {}
+        temperature(domain.participant(), topics.temperature, &qos),
+        diagnostics(domain.participant(), domain.ros2_diagnostics(), &qos) {}
   const BridgeDomain::Ros2Topics& topics;
   dds::Writer<sensor_msgs_msg_dds__Imu_> imu;
   dds::Writer<sensor_msgs_msg_dds__MagneticField_> mag;
   dds::Writer<sensor_msgs_msg_dds__FluidPressure_> pressure;
   dds::Writer<sensor_msgs_msg_dds__Temperature_> temperature;
+  dds::Writer<diagnostic_msgs_msg_dds__DiagnosticArray_> diagnostics;
 };
 
 namespace {
@@ -144,7 +147,14 @@ dds_return_t DevicePublisher::publish(compass_msg_DeviceInfo s) {
 dds_return_t DevicePublisher::publish(compass_msg_DeviceStatus s) {
   stamp(s);
   wrote_[kStatus] = true;
-  return write(device_status_, s);
+  const dds_return_t rc = write(device_status_, s);
+  if (ros2_) {
+    const ros2::Diagnosis d = ros2::diagnose(s, settings_.ros2_namespace);
+    const int64_t now = realtime_now_ns();
+    const ros2::DiagnosticArrayMessage msg(d, now);
+    (void)ros2_->diagnostics.write(msg.msg(), now);
+  }
+  return rc;
 }
 
 dds_return_t DevicePublisher::publish(compass_msg_Calibration s) {
@@ -197,6 +207,7 @@ PublisherCounters DevicePublisher::counters() const {
     add(ros2_->mag.counters());
     add(ros2_->pressure.counters());
     add(ros2_->temperature.counters());
+    add(ros2_->diagnostics.counters());
   }
   return c;
 }

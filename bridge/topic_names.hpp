@@ -15,6 +15,9 @@ inline constexpr const char* kCalibration = "compass/calibration";
 inline constexpr const char* kCommandRequest = "compass/command_request";
 inline constexpr const char* kCommandReply = "compass/command_reply";
 
+// ROS 2 diagnostics of every device with a namespace (ROS 2's /diagnostics, not namespaced).
+inline constexpr const char* kRos2Diagnostics = "rt/diagnostics";
+
 // ns: the device's ROS 2 namespace without leading or trailing '/' ("compass/sim0" or "sim0").
 inline std::string ros2_imu(const std::string& ns) { return "rt/" + ns + "/imu/data"; }
 inline std::string ros2_mag(const std::string& ns) { return "rt/" + ns + "/imu/mag"; }

@@ -11,7 +11,10 @@ set(ros2_idl
   ros2/sensor_msgs/msg/Imu.idl
   ros2/sensor_msgs/msg/MagneticField.idl
   ros2/sensor_msgs/msg/FluidPressure.idl
-  ros2/sensor_msgs/msg/Temperature.idl)
+  ros2/sensor_msgs/msg/Temperature.idl
+  ros2/diagnostic_msgs/msg/KeyValue.idl
+  ros2/diagnostic_msgs/msg/DiagnosticStatus.idl
+  ros2/diagnostic_msgs/msg/DiagnosticArray.idl)
 list(TRANSFORM ros2_idl PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 idlc_generate(TARGET compass_idl_ros2 FILES ${ros2_idl}
   BASE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/ros2 INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/ros2

@@ -1,6 +1,8 @@
 // TOML → Config with every problem collected (not just the first), each naming file, key and reason.
 #include "service/config.hpp"
 
+#include "bridge/ros2_names.hpp"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -230,12 +232,12 @@ void parse_device(Reader& r, const toml::table& t, const std::string& prefix, co
     r.get_number(*m, mp, "yaw_deg", dev.mounting.yaw_deg, -180.0, 360.0, "deg");
   }
   if (r.get_string(t, prefix, "ros2_namespace", dev.ros2_namespace) && !dev.ros2_namespace.empty()) {
-    const bool ok = std::all_of(dev.ros2_namespace.begin(), dev.ros2_namespace.end(), [](char c) {
-      return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '/';
-    }) && std::isalpha(static_cast<unsigned char>(dev.ros2_namespace.front()));
-    if (!ok) {
+    std::string why;
+    if (auto ns = bridge::ros2::normalize_namespace(dev.ros2_namespace, why)) {
+      dev.ros2_namespace = *ns;
+    } else {
       r.error(t.get("ros2_namespace"), prefix + ".ros2_namespace",
-              "\"" + dev.ros2_namespace + "\" is not a ROS 2 name (a letter, then letters, digits, '_', '/')");
+              "\"" + dev.ros2_namespace + "\" is not a ROS 2 namespace: it " + why);
     }
   }
   r.get_bool(t, prefix, "capture", dev.capture);

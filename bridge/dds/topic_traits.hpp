@@ -2,6 +2,7 @@
 #pragma once
 
 #include "compass.h"
+#include "diagnostic_msgs/msg/DiagnosticArray.h"
 #include "sensor_msgs/msg/FluidPressure.h"
 #include "sensor_msgs/msg/Imu.h"
 #include "sensor_msgs/msg/MagneticField.h"
@@ -31,6 +32,7 @@ COMPASS_DDS_TOPIC_TRAITS(sensor_msgs_msg_dds__Imu_)
 COMPASS_DDS_TOPIC_TRAITS(sensor_msgs_msg_dds__MagneticField_)
 COMPASS_DDS_TOPIC_TRAITS(sensor_msgs_msg_dds__FluidPressure_)
 COMPASS_DDS_TOPIC_TRAITS(sensor_msgs_msg_dds__Temperature_)
+COMPASS_DDS_TOPIC_TRAITS(diagnostic_msgs_msg_dds__DiagnosticArray_)
 
 #undef COMPASS_DDS_TOPIC_TRAITS
 

@@ -13,6 +13,7 @@ namespace compass::test {
 class CdrBuilder {
  public:
   CdrBuilder() : bytes_{0x00, 0x01, 0x00, 0x00} {}
+  CdrBuilder& u8(uint8_t v) { return put(&v, 1); }
   CdrBuilder& u32(uint32_t v) { return put(&v, 4); }
   CdrBuilder& i32(int32_t v) { return put(&v, 4); }
   CdrBuilder& f64(double v) { return put(&v, 8); }

@@ -5,6 +5,7 @@
 #include "bridge/dds/reader.hpp"
 #include "bridge/device_publisher.hpp"
 #include "bridge/qos_profiles.hpp"
+#include "bridge/ros2_diagnostics.hpp"
 #include "bridge/ros2_twins.hpp"
 #include "bridge/topic_names.hpp"
 #include "cdr_builder.hpp"
@@ -13,7 +14,11 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
 #include <memory>
 
 namespace compass {
@@ -154,6 +159,103 @@ TEST_F(Ros2Twins, ImuWithoutAttitudeMarksOrientationNotProvided) {
   // orientation at payload offset 32 (after the 26-byte header padded to 8), covariance after it.
   EXPECT_EQ(test::cdr_f64_at(got[0].bytes, 32 + 24), 1.0);  // w of the identity placeholder
   EXPECT_EQ(test::cdr_f64_at(got[0].bytes, 64), -1.0);      // orientation_covariance_[0]
+}
+
+TEST_F(Ros2Twins, DiagnosticsIsExactXcdr1WithOneStatusPerDevice) {
+  dds::Reader<diagnostic_msgs_msg_dds__DiagnosticArray_> reader(domain_->participant(), domain_->ros2_diagnostics(),
+                                                                bridge::qos_profiles::ros2_reader());
+  EXPECT_EQ(domain_->ros2_diagnostics().name(), "rt/diagnostics");
+  compass_msg_DeviceStatus st{};
+  st.link_state = compass_msg_STREAMING;
+  st.calibration_state = compass_msg_LOADED;
+  st.frames_ok = 1234;
+  const int64_t before_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                std::chrono::system_clock::now().time_since_epoch()).count();
+  publisher_->publish(st);
+  auto got = take_serialized(reader);
+  ASSERT_EQ(got.size(), 1u);
+  ASSERT_GE(got[0].bytes.size(), 12u);
+  int32_t sec = 0;
+  uint32_t nanosec = 0;
+  std::memcpy(&sec, got[0].bytes.data() + 4, 4);
+  std::memcpy(&nanosec, got[0].bytes.data() + 8, 4);
+  EXPECT_GE(sec * 1'000'000'000LL + nanosec, before_ns);  // stamped when written
+
+  std::snprintf(st.device_id, sizeof st.device_id, "hostA/sim0");  // the publisher stamps its id
+  const bridge::ros2::Diagnosis d = bridge::ros2::diagnose(st, "sim0");
+  CdrBuilder want;
+  want.i32(sec).u32(nanosec).str("");                      // header_: stamp_, frame_id_
+  want.u32(1);                                             // status_: one device
+  want.u8(0).str("compassd: sim0").str("streaming").str("hostA/sim0");  // level_ OK, name_, message_, hardware_id_
+  want.u32(static_cast<uint32_t>(d.values.size()));
+  for (const auto& [key, value] : d.values) want.str(key).str(value);
+  // Cyclone pads the payload to 4 bytes and says how much in the encapsulation options' low bits.
+  auto bytes = got[0].bytes;
+  bytes.resize(bytes.size() - (bytes[3] & 3));
+  bytes[3] &= static_cast<uint8_t>(~3);
+  EXPECT_EQ(bytes, want.bytes());
+}
+
+TEST(Ros2Diagnostics, LevelComesFromLinkDivergenceAndCalibration) {
+  namespace r2 = bridge::ros2;
+  compass_msg_DeviceStatus st{};
+  std::snprintf(st.device_id, sizeof st.device_id, "hostA/bow");
+  st.link_state = compass_msg_STREAMING;
+  st.calibration_state = compass_msg_FITTED;
+  r2::Diagnosis d = r2::diagnose(st, "ship/bow");
+  EXPECT_EQ(d.level, r2::kDiagnosticOk);
+  EXPECT_EQ(d.message, "streaming");
+  EXPECT_EQ(d.name, "compassd: ship/bow");
+  EXPECT_EQ(d.hardware_id, "hostA/bow");
+
+  st.calibration_state = compass_msg_NONE;
+  d = r2::diagnose(st, "bow");
+  EXPECT_EQ(d.level, r2::kDiagnosticWarn);
+  EXPECT_EQ(d.message, "not calibrated");
+
+  st.divergence_warning = true;
+  st.divergence_deg = 12.5;
+  d = r2::diagnose(st, "bow");
+  EXPECT_EQ(d.level, r2::kDiagnosticWarn);
+  EXPECT_EQ(d.message, "host and device attitude differ by 12.5 deg; not calibrated");
+
+  st.link_state = compass_msg_DISCONNECTED;
+  std::snprintf(st.last_error, sizeof st.last_error, "read: EIO");
+  d = r2::diagnose(st, "bow");
+  EXPECT_EQ(d.level, r2::kDiagnosticError);
+  EXPECT_EQ(d.message.rfind("disconnected: read: EIO; ", 0), 0u) << d.message;
+
+  st = compass_msg_DeviceStatus{};
+  st.link_state = compass_msg_STALE;
+  st.calibration_state = compass_msg_LOADED;
+  EXPECT_EQ(r2::diagnose(st, "bow").level, r2::kDiagnosticStale);
+  st.link_state = compass_msg_HANDSHAKE;
+  EXPECT_EQ(r2::diagnose(st, "bow").level, r2::kDiagnosticWarn);
+  st.link_state = compass_msg_STREAMING;
+  st.duplicate_device_id = true;
+  EXPECT_EQ(r2::diagnose(st, "bow").level, r2::kDiagnosticError);
+}
+
+TEST(Ros2Diagnostics, CountersAreKeyValuesByTheirIdlNames) {
+  compass_msg_DeviceStatus st{};
+  std::snprintf(st.device_id, sizeof st.device_id, "hostA/bow");
+  st.link_state = compass_msg_STREAMING;
+  st.frames_ok = 98765;
+  st.crc_errors = 3;
+  st.link_load = 0.5;
+  st.in_run_calibration = compass_msg_IN_RUN_CONVERGED;
+  const auto d = bridge::ros2::diagnose(st, "bow");
+  std::map<std::string, std::string> kv(d.values.begin(), d.values.end());
+  EXPECT_EQ(kv.size(), d.values.size()) << "a key twice";
+  EXPECT_EQ(kv.count("device_id"), 0u) << "the id is the hardware_id, not a value";
+  EXPECT_EQ(kv["frames_ok"], "98765");
+  EXPECT_EQ(kv["crc_errors"], "3");
+  EXPECT_EQ(kv["link_load"], "0.5");
+  EXPECT_EQ(kv["link_state"], "STREAMING");
+  EXPECT_EQ(kv["in_run_calibration"], "CONVERGED");
+  EXPECT_EQ(kv["duplicate_device_id"], "false");
+  EXPECT_EQ(kv.count("sequence_gaps"), 1u);
+  EXPECT_EQ(d.values.front().first, "device_time_us");  // IDL order
 }
 
 TEST(Ros2Conversion, HeadingBecomesRep103Yaw) {

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "service/config.hpp"
 
@@ -188,6 +191,27 @@ TEST(Config, MissingFileIsReported) {
   EXPECT_FALSE(r.config);
   ASSERT_EQ(r.errors.size(), 1u);
   EXPECT_NE(r.errors[0].find("/nonexistent/compassd.toml"), std::string::npos);
+}
+
+TEST(Config, Ros2NamespaceFollowsRos2NamingRules) {
+  auto with_ns = [](const std::string& ns) {
+    return parse("[[device]]\nname = \"bow\"\nport = \"/dev/ttyUSB0\"\nros2_namespace = \"" + ns + "\"\n");
+  };
+  for (const auto& [given, kept] : std::vector<std::pair<std::string, std::string>>{
+           {"/bow", "bow"}, {"bow", "bow"}, {"/ship/bow_2", "ship/bow_2"}, {"_x/y", "_x/y"}}) {
+    const auto r = with_ns(given);
+    ASSERT_TRUE(r.config) << given << ": " << all_errors(r);
+    EXPECT_EQ(r.config->devices.at(0).ros2_namespace, kept) << given;
+  }
+  for (const auto& [bad, why] : std::vector<std::pair<std::string, std::string>>{
+           {"a//b", "empty token"}, {"bow/", "ends with '/'"}, {"/", "root namespace"}, {"//bow", "empty token"},
+           {"2bow", "starting with a digit"}, {"ship/2", "starting with a digit"}, {"b-ow", "'-'"},
+           {"b ow", "' '"}, {"~/bow", "'~'"}, {std::string(241, 'a'), "longer than 240"}}) {
+    const auto r = with_ns(bad);
+    EXPECT_FALSE(r.config) << bad;
+    EXPECT_TRUE(has_error(r, "device[0].ros2_namespace")) << bad << ": " << all_errors(r);
+    EXPECT_TRUE(has_error(r, why)) << bad << ": " << all_errors(r);
+  }
 }
 
 TEST(Config, TcpPortForms) {
