@@ -18,7 +18,7 @@ compass_warnings(compass_session)
 target_link_libraries(compass_session PUBLIC compass_service_base compass_protocol spdlog::spdlog)
 
 # The daemon: sessions + pipelines (mapping, host fusion, cross-check, publishing) + DDS commands.
-add_library(compass_daemon STATIC device_pipeline.cpp daemon.cpp simulation.cpp)
+add_library(compass_daemon STATIC device_pipeline.cpp daemon.cpp daemon_hotplug.cpp hotplug_watch.cpp simulation.cpp)
 compass_warnings(compass_daemon)
 target_link_libraries(compass_daemon PUBLIC compass_session compass_bridge compass_fusion nlohmann_json::nlohmann_json)
 

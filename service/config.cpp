@@ -311,7 +311,7 @@ ConfigResult parse_config_text(const std::string& text, const std::string& sourc
   }
   Config cfg;
   cfg.source_file = source_name;
-  r.check_keys(root, "", {"device", "dds", "location", "cross_check", "commands", "capture", "logging"});
+  r.check_keys(root, "", {"device", "dds", "location", "cross_check", "commands", "capture", "logging", "hotplug"});
 
   const toml::array* devices = nullptr;
   if (const toml::node* node = root.get("device")) {
@@ -355,6 +355,14 @@ ConfigResult parse_config_text(const std::string& text, const std::string& sourc
     if (r.get_string(*cap, "capture", "directory", cfg.capture_dir) &&
         (cfg.capture_dir.empty() || cfg.capture_dir.front() != '/')) {
       r.error(cap->get("directory"), "capture.directory", "\"" + cfg.capture_dir + "\" is not an absolute path");
+    }
+  }
+  if (const auto* hp = r.get_table(root, "", "hotplug")) {
+    r.check_keys(*hp, "hotplug", {"enabled", "directory"});
+    r.get_bool(*hp, "hotplug", "enabled", cfg.hotplug.enabled);
+    if (r.get_string(*hp, "hotplug", "directory", cfg.hotplug.directory) &&
+        (cfg.hotplug.directory.empty() || cfg.hotplug.directory.front() != '/')) {
+      r.error(hp->get("directory"), "hotplug.directory", "\"" + cfg.hotplug.directory + "\" is not an absolute path");
     }
   }
   if (const auto* log = r.get_table(root, "", "logging")) {

@@ -74,6 +74,15 @@ struct CrossCheckConfig {
   double hold_s = 3.0;         // how long it must stay over the threshold to raise the warning
 };
 
+// [hotplug]: links appearing in directory (udev's names for compasses) become devices with the
+// default device settings (service/hotplug_watch.hpp). Off unless the file turns it on, so a
+// compassd started without a configuration (tests, --simulate demos) never opens a real compass;
+// the shipped /etc/compassd/compassd.toml turns it on.
+struct HotplugConfig {
+  bool enabled = false;
+  std::string directory = "/dev/compass/by-serial";
+};
+
 struct LoggingConfig {
   std::string level = "info";  // trace|debug|info|warn|error|critical|off
 };
@@ -87,6 +96,7 @@ struct Config {
   bool commands_enabled = false;  // accept commands from DDS programs
   std::string capture_dir = "/var/lib/compassd/capture";
   LoggingConfig logging;
+  HotplugConfig hotplug;
 };
 
 struct ConfigResult {

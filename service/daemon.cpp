@@ -98,6 +98,7 @@ bool Daemon::start() {
   }
   for (const auto& d : config_.devices) start_device(d);
   for (const auto& d : extra_devices_) start_device(d);
+  start_hotplug();
   if (options_.handle_signals) arm_signals();
   arm_status_timer();
   const bool watchdog = watchdog_.start();
@@ -118,6 +119,7 @@ void Daemon::stop() {
   signals_.cancel(ec);
   command_listener_.reset();
   info_listener_.reset();
+  hotplug_.reset();
   for (auto& [name, dev] : devices_) {
     dev.session->stop();
     dev.pipeline->unregister_all();
@@ -207,6 +209,7 @@ void Daemon::apply(const Config& next) {
   std::map<std::string, const DeviceConfig*> wanted;
   for (const auto& d : next.devices) wanted[d.name] = &d;
   for (const auto& d : extra_devices_) wanted.emplace(d.name, &d);
+  for (const auto& d : hotplug_devices_) wanted.emplace(d.name, &d);
   const bool shared_changed = next.location.kind != config_.location.kind ||
                               next.location.latitude_deg != config_.location.latitude_deg ||
                               next.location.longitude_deg != config_.location.longitude_deg ||
@@ -228,6 +231,10 @@ void Daemon::apply(const Config& next) {
   for (const auto& [name, d] : wanted) {
     if (!devices_.count(name)) start_device(*d);
   }
+  if (next.hotplug.enabled != (hotplug_ != nullptr) || (hotplug_ && next.hotplug.directory != hotplug_->directory())) {
+    spdlog::warn("reload: [hotplug] changes take effect only after a restart");
+  }
+  apply_hotplug();  // configured devices may now take (or leave) a hot-plugged compass
   if (spdlog::get_level() != spdlog::level::from_str(config_.logging.level)) {
     spdlog::set_level(spdlog::level::from_str(config_.logging.level));
   }

@@ -20,6 +20,7 @@
 #include "service/config.hpp"
 #include "service/device_pipeline.hpp"
 #include "service/device_session.hpp"
+#include "service/hotplug_watch.hpp"
 #include "service/systemd_notify.hpp"
 
 namespace compass::service {
@@ -73,12 +74,17 @@ class Daemon {
               compass_msg_CommandResult result, std::uint8_t device_code, const std::string& message);
   Device* find_device(const std::string& id_or_name);
   std::string capture_path(const DeviceConfig& d) const;
+  // Hotplug (daemon_hotplug.cpp): the watch on [hotplug] directory, and the devices it made.
+  void start_hotplug();
+  void apply_hotplug();
 
   boost::asio::io_context& io_;
   Config config_;
   DaemonOptions options_;
   std::string publisher_id_;  // "<hostname>:<pid>"
   std::vector<DeviceConfig> extra_devices_;
+  std::unique_ptr<HotplugWatch> hotplug_;
+  std::vector<DeviceConfig> hotplug_devices_;
   std::unique_ptr<bridge::BridgeDomain> domain_;
   std::unique_ptr<dds::Reader<compass_msg_CommandRequest>> command_reader_;
   std::unique_ptr<dds::Writer<compass_msg_CommandReply>> command_writer_;

@@ -57,7 +57,7 @@ if [ ! -f "$base_tar" ]; then
   step "debootstrap $suite (minbase + $base_packages) from $mirror_url into the cache"
   debootstrap --variant=minbase --include="$base_packages" --cache-dir="$cache/archives" "$suite" "$root" \
     "$mirror_url" >"$cache/debootstrap.log" 2>&1 || { tail -n 30 "$cache/debootstrap.log" >&2; exit 1; }
-  chroot "$root" apt-get update -qq
+  chroot "$root" apt-get -o APT::Sandbox::User=root update -qq
   tar -C "$root" --one-file-system -cf "$base_tar.tmp" . && mv "$base_tar.tmp" "$base_tar"
 else
   step "unpacking the cached root $base_tar"
@@ -79,12 +79,16 @@ in_root() {  # [--no-network] COMMAND...: run in the chroot with /proc, /dev/pts
       DEBIAN_FRONTEND=noninteractive "$@"' sh "$root" "$cache" "$lo" "$@"
 }
 [ -e "$root/dev/ptmx" ] || touch "$root/dev/ptmx"
+# apt's download cache is a bind mount owned by root: no _apt sandbox user for it.
+echo 'APT::Sandbox::User "root";' >"$root/etc/apt/apt.conf.d/99compassd-package-test"
 for n in null zero random urandom tty; do [ -e "$root/dev/$n" ] || { echo "package-test: the root has no /dev/$n" >&2; exit 1; }; done
 
 step "apt-get install ${debs[*]##*/}"
 mkdir -p "$root/tmp/debs"
 cp "${debs[@]}" "$root/tmp/debs/"
-install_debs() { in_root apt-get install -y -q --no-install-recommends /tmp/debs/*.deb; }
+in_root_debs=()
+for deb in "${debs[@]}"; do in_root_debs+=("/tmp/debs/${deb##*/}"); done
+install_debs() { in_root apt-get install -y -q --no-install-recommends "${in_root_debs[@]}"; }
 if ! install_debs >"$root/tmp/apt.log" 2>&1; then
   in_root apt-get update -qq && install_debs >"$root/tmp/apt.log" 2>&1 || { cat "$root/tmp/apt.log" >&2; exit 1; }
 fi

@@ -6,3 +6,4 @@ compass_gtest(NAME test_capture SOURCES test_capture.cpp LIBS compass_service_ba
 compass_gtest(NAME test_device_session SOURCES test_device_session.cpp LIBS compass_session util LABELS unit)
 compass_gtest(NAME test_daemon SOURCES test_daemon.cpp LIBS compass_daemon util LABELS integration TIMEOUT 120)
 compass_gtest(NAME test_cross_check SOURCES test_cross_check.cpp LIBS compass_bridge compass_service_base LABELS unit)
+compass_gtest(NAME test_hotplug SOURCES test_hotplug.cpp LIBS compass_daemon util LABELS integration TIMEOUT 120)

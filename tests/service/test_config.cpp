@@ -214,6 +214,22 @@ TEST(Config, Ros2NamespaceFollowsRos2NamingRules) {
   }
 }
 
+TEST(Config, HotplugIsOffUnlessTheFileTurnsItOn) {
+  EXPECT_FALSE(parse("").config->hotplug.enabled);
+  const auto on = parse("[hotplug]\nenabled = true\n");
+  ASSERT_TRUE(on.config) << all_errors(on);
+  EXPECT_TRUE(on.config->hotplug.enabled);
+  EXPECT_EQ(on.config->hotplug.directory, "/dev/compass/by-serial");
+  const auto dir = parse("[hotplug]\nenabled = true\ndirectory = \"/run/compasses\"\n");
+  ASSERT_TRUE(dir.config) << all_errors(dir);
+  EXPECT_EQ(dir.config->hotplug.directory, "/run/compasses");
+  const auto bad = parse("[hotplug]\nenabled = 1\ndirectory = \"compass\"\nwatch = true\n");
+  EXPECT_FALSE(bad.config);
+  EXPECT_TRUE(has_error(bad, "hotplug.enabled")) << all_errors(bad);
+  EXPECT_TRUE(has_error(bad, "hotplug.directory: \"compass\" is not an absolute path")) << all_errors(bad);
+  EXPECT_TRUE(has_error(bad, "hotplug.watch")) << all_errors(bad);
+}
+
 TEST(Config, TcpPortForms) {
   std::string host;
   std::uint16_t port = 0;
