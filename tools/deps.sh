@@ -9,6 +9,7 @@ packages=(
   clang libclang-rt-14-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
   iproute2 systemd socat
+  lintian debootstrap
 )
 missing=()
 for p in "${packages[@]}"; do

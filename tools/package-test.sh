@@ -7,7 +7,8 @@
 #   tools/package-test.sh [BUILD_DIR]   (root; the .debs from `cmake --build BUILD_DIR --target package`)
 # The bootstrapped root and apt's downloads are cached in $COMPASS_PACKAGE_TEST_CACHE
 # (default /var/cache/compassd-package-test), outside the clone; delete it to start cold.
-# Exit 77 (CTest: skipped) when it cannot run here: not root, or no debootstrap/unshare.
+# lintian first (no errors allowed). Exit 77 (CTest: skipped) when it cannot run here: not root,
+# or no debootstrap/unshare.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=$(cd "${1:-$here/build}" && pwd)
@@ -28,6 +29,13 @@ for name in compassd compass-tools libcompass-dev; do
   [ -n "$deb" ] || { echo "package-test: no $build/${name}_*.deb: cmake --build $build --target package" >&2; exit 1; }
   debs+=("$deb")
 done
+
+if command -v lintian >/dev/null; then
+  step "lintian ${debs[*]##*/}"
+  lintian --fail-on error --suppress-tags no-manual-page,initial-upload-closes-no-bugs "${debs[@]}" 2>&1 |
+    grep -v "^running with root privileges" | sed 's/^/   /' || true
+  lintian --fail-on error "${debs[@]}" >/dev/null 2>&1 || { echo "package-test: lintian reports errors" >&2; exit 1; }
+fi
 
 # The Debian mirror this machine's apt uses for $suite (one-line or deb822 sources).
 mirror() {
