@@ -25,10 +25,18 @@ void Daemon::apply_hotplug() {
   if (stopped_) return;
   std::vector<DeviceConfig> next;
   if (hotplug_) {
-    // The defaults of a [[device]] with only name and port.
     std::vector<DeviceConfig> taken = config_.devices;
     taken.insert(taken.end(), extra_devices_.begin(), extra_devices_.end());
-    next = hotplug_devices(hotplug_->present(), taken, DeviceConfig{}, options_.hostname);
+    // Each link's settings as for any device appearing at run time: a [[device]] of its name without
+    // a port, else [device_defaults], else the built-in defaults.
+    for (const auto& link : hotplug_devices(hotplug_->present(), taken, DeviceConfig{}, options_.hostname)) {
+      std::vector<std::string> errors;
+      if (auto d = appearing_device(config_, link.name, link.port, options_.hostname, errors)) {
+        next.push_back(std::move(*d));
+      } else {
+        for (const auto& e : errors) spdlog::error("hotplug: {}: {}", link.port, e);
+      }
+    }
   }
   auto find = [](const std::vector<DeviceConfig>& v, const std::string& name) {
     return std::find_if(v.begin(), v.end(), [&](const DeviceConfig& d) { return d.name == name; });

@@ -10,6 +10,9 @@ packages=(
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
   iproute2 systemd socat
   lintian debootstrap
+  iproute2 systemd socat help2man tmux
+  gpsd gpsd-clients
+  chromium  # compass-web's browser tests (Playwright drives it; no browser download)
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -20,4 +23,12 @@ if ((${#missing[@]})); then
   sudo=""; [ "$(id -u)" -ne 0 ] && sudo="sudo"
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+# Node for the compass-web browser tests: the machine's own when it has one (a NodeSource node
+# conflicts with Debian's npm package), else Debian's. playwright-core needs Node >= 20.
+if ! command -v node >/dev/null; then
+  echo "deps: installing nodejs npm"
+  sudo=""; [ "$(id -u)" -ne 0 ] && sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends nodejs npm
 fi
