@@ -47,6 +47,7 @@ set(CPACK_PACKAGE_CONTACT "${COMPASS_PACKAGE_MAINTAINER}")
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_SET_DESTDIR ON)   # the install script writes /etc and /lib beside the /usr prefix
 set(CPACK_STRIP_FILES ON)
+set(CPACK_PRE_BUILD_SCRIPTS ${CMAKE_SOURCE_DIR}/cmake/CompassCompressManPages.cmake)
 set(CPACK_DEB_COMPONENT_INSTALL ON)
 set(CPACK_COMPONENTS_ALL daemon tools dev)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
