@@ -1,6 +1,8 @@
 // TOML → Config with every problem collected (not just the first), each naming file, key and reason.
 #include "service/config.hpp"
 
+#include "bridge/ros2_names.hpp"
+
 #include <arpa/inet.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
@@ -357,16 +359,16 @@ void parse_device(Reader& r, const toml::table& t, const std::string& prefix, co
     r.get_number(*m, mp, "pitch_deg", dev.mounting.pitch_deg, -90.0, 90.0, "deg");
     r.get_number(*m, mp, "yaw_deg", dev.mounting.yaw_deg, -180.0, 360.0, "deg");
   }
-  if (r.get_string(t, prefix, "ros2_namespace", dev.ros2_namespace) && dev.ros2_namespace.size() > kRos2NamespaceMax) {
-    r.error(t.get("ros2_namespace"), prefix + ".ros2_namespace",
-            too_long(dev.ros2_namespace, kRos2NamespaceMax, "the bound of DeviceInfo.ros2_namespace"));
-  } else if (!dev.ros2_namespace.empty()) {
-    const bool ok = std::all_of(dev.ros2_namespace.begin(), dev.ros2_namespace.end(), [](char c) {
-      return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '/';
-    }) && std::isalpha(static_cast<unsigned char>(dev.ros2_namespace.front()));
-    if (!ok) {
+  if (r.get_string(t, prefix, "ros2_namespace", dev.ros2_namespace) && !dev.ros2_namespace.empty()) {
+    std::string why;
+    if (dev.ros2_namespace.size() > kRos2NamespaceMax) {
       r.error(t.get("ros2_namespace"), prefix + ".ros2_namespace",
-              "\"" + dev.ros2_namespace + "\" is not a ROS 2 name (a letter, then letters, digits, '_', '/')");
+              too_long(dev.ros2_namespace, kRos2NamespaceMax, "the bound of DeviceInfo.ros2_namespace"));
+    } else if (auto ns = bridge::ros2::normalize_namespace(dev.ros2_namespace, why)) {
+      dev.ros2_namespace = *ns;
+    } else {
+      r.error(t.get("ros2_namespace"), prefix + ".ros2_namespace",
+              "\"" + dev.ros2_namespace + "\" is not a ROS 2 namespace: it " + why);
     }
   }
   std::string ros2_source;
@@ -516,7 +518,8 @@ ConfigResult parse_config_text(const std::string& text, const std::string& sourc
   }
   Config cfg;
   cfg.source_file = source_name;
-  r.check_keys(root, "", {"device", "device_defaults", "dds", "location", "cross_check", "commands", "capture", "logging"});
+  r.check_keys(root, "", {"device", "device_defaults", "dds", "location", "cross_check", "commands", "capture", "logging",
+                          "hotplug"});
   check_device_defaults(r, root, text, source_name, hostname);
   const bool has_defaults = root.get("device_defaults") != nullptr && root.get("device_defaults")->is_table();
   if (has_defaults) cfg.defaults_text = text;
@@ -574,6 +577,14 @@ ConfigResult parse_config_text(const std::string& text, const std::string& sourc
     if (r.get_string(*cap, "capture", "directory", cfg.capture_dir) &&
         (cfg.capture_dir.empty() || cfg.capture_dir.front() != '/')) {
       r.error(cap->get("directory"), "capture.directory", "\"" + cfg.capture_dir + "\" is not an absolute path");
+    }
+  }
+  if (const auto* hp = r.get_table(root, "", "hotplug")) {
+    r.check_keys(*hp, "hotplug", {"enabled", "directory"});
+    r.get_bool(*hp, "hotplug", "enabled", cfg.hotplug.enabled);
+    if (r.get_string(*hp, "hotplug", "directory", cfg.hotplug.directory) &&
+        (cfg.hotplug.directory.empty() || cfg.hotplug.directory.front() != '/')) {
+      r.error(hp->get("directory"), "hotplug.directory", "\"" + cfg.hotplug.directory + "\" is not an absolute path");
     }
   }
   if (const auto* log = r.get_table(root, "", "logging")) {

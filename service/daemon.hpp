@@ -23,6 +23,7 @@
 #include "service/config.hpp"
 #include "service/device_pipeline.hpp"
 #include "service/device_session.hpp"
+#include "service/hotplug_watch.hpp"
 #include "service/nmea_output.hpp"
 #include "service/foreign_writer_watch.hpp"
 #include "service/peer_device_names.hpp"
@@ -99,12 +100,17 @@ class Daemon {
               compass_msg_CommandResult result, std::uint8_t device_code, const std::string& message);
   Device* find_device(const std::string& id_or_name);
   std::string capture_path(const DeviceConfig& d) const;
+  // Hotplug (daemon_hotplug.cpp): the watch on [hotplug] directory, and the devices it made.
+  void start_hotplug();
+  void apply_hotplug();
 
   boost::asio::io_context& io_;
   Config config_;
   DaemonOptions options_;
   std::string publisher_id_;  // "<hostname>:<pid>"
   std::vector<DeviceConfig> extra_devices_;
+  std::unique_ptr<HotplugWatch> hotplug_;
+  std::vector<DeviceConfig> hotplug_devices_;
   std::unique_ptr<bridge::BridgeDomain> domain_;
   // Bounded against peers inventing keys (see capped_reader.hpp, command_replies.hpp).
   std::unique_ptr<CappedReader<compass_msg_CommandRequest>> command_reader_;
