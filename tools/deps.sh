@@ -2,7 +2,7 @@
 # Installs the Debian 12 packages the build, the tests and the demo need (only what is missing).
 set -euo pipefail
 packages=(
-  cmake ninja-build g++ pkg-config git
+  cmake ninja-build g++ pkg-config git ccache
   cyclonedds-dev cyclonedds-tools
   libeigen3-dev libboost-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libsystemd-dev zlib1g-dev

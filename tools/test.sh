@@ -21,19 +21,27 @@ stage "dependencies"
 bash tools/deps.sh
 stage_done "dependencies"
 
+# ccache (from tools/deps.sh) makes a rebuild of unchanged sources cheap, also across clones:
+# paths under the tree are hashed relative to it.
+launcher=()
+if command -v ccache >/dev/null; then
+  export CCACHE_BASEDIR="$root"
+  launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+fi
+
 stage "release build"
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DCOMPASS_WERROR=ON
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DCOMPASS_WERROR=ON "${launcher[@]}"
 cmake --build build -j "$jobs"
 stage_done "release build"
 
 stage "sanitizer build (ASan + UBSan)"
-cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCOMPASS_SANITIZE=ON -DCOMPASS_WERROR=ON \
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCOMPASS_SANITIZE=ON -DCOMPASS_WERROR=ON "${launcher[@]}" \
   -DCOMPASS_BENCHMARKS=OFF -DCOMPASS_FIRMWARE=OFF
 cmake --build build-asan -j "$jobs"
 stage_done "sanitizer build"
 
 stage "fuzz build (clang, libFuzzer)"
-CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCOMPASS_FUZZ=ON -DCOMPASS_WERROR=ON
+CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCOMPASS_FUZZ=ON -DCOMPASS_WERROR=ON "${launcher[@]}"
 cmake --build build-fuzz -j "$jobs"
 stage_done "fuzz build"
 
