@@ -292,7 +292,7 @@ TEST(Config, Ros2NamespaceFollowsRos2NamingRules) {
   for (const auto& [bad, why] : std::vector<std::pair<std::string, std::string>>{
            {"a//b", "empty token"}, {"bow/", "ends with '/'"}, {"/", "root namespace"}, {"//bow", "empty token"},
            {"2bow", "starting with a digit"}, {"ship/2", "starting with a digit"}, {"b-ow", "'-'"},
-           {"b ow", "' '"}, {"~/bow", "'~'"}, {std::string(241, 'a'), "longer than 240"}}) {
+           {"b ow", "' '"}, {"~/bow", "'~'"}, {std::string(64, 'a'), "at most 63"}}) {
     const auto r = with_ns(bad);
     EXPECT_FALSE(r.config) << bad;
     EXPECT_TRUE(has_error(r, "device[0].ros2_namespace")) << bad << ": " << all_errors(r);
