@@ -137,6 +137,11 @@ struct Peer {
 }  // namespace
 
 TEST(PeerDefences, FloodOfDistinctRequestKeysStaysBounded) {
+#if defined(__SANITIZE_ADDRESS__)
+  // Under ASan the RSS is the sanitizer's shadow and quarantine, and the daemon runs several times
+  // slower: the bound is measured by the Release build only.
+  GTEST_SKIP() << "memory bound not measurable under AddressSanitizer";
+#endif
   const std::string dir = scratch_dir("peer-flood");
   const std::string host = "fld" + std::to_string(getpid());
   const std::string id = host + "/sim0";
