@@ -72,6 +72,7 @@ struct HostFusion::Impl {
 HostFusion::HostFusion(const HostFusionSettings& settings) : impl_(std::make_unique<Impl>()) {
   impl_->settings.location = settings.location;
   impl_->settings.estimator = settings.estimator;
+  impl_->settings.in_run_calibration = settings.in_run_calibration;
   if (settings.estimator == HostEstimator::kThesis) impl_->estimator = &impl_->thesis;
   if (!set_calibration(settings.calibration).empty()) impl_->settings.calibration = CalibrationModel{};
   impl_->refresh_declination();
@@ -179,6 +180,9 @@ void HostFusion::reset() {
 }
 
 const HostFusionCounters& HostFusion::counters() const { return impl_->counters; }
+
+// Not estimated yet: the state says so rather than claiming to learn.
+InRunCalibrationStatus HostFusion::in_run_calibration() const { return InRunCalibrationStatus{}; }
 
 Vec3d HostFusion::last_mag_calibrated_ut() const { return impl_->last_mag_cal; }
 

@@ -35,10 +35,32 @@ enum class HostEstimator : std::uint8_t {
   kThesis,  // the thesis's static solution + open-loop gyro integration (baseline)
 };
 
+// What becomes of the in-run magnetometer calibration (hard and soft iron learned while the
+// compass turns). It never replaces the stored calibration: it corrects on top of it.
+enum class InRunCalibrationMode : std::uint8_t {
+  kOff,     // not estimated
+  kHost,    // estimated and used by the host fusion; the device is left alone
+  kDevice,  // as kHost, and the daemon also sends each new estimate to the device (not stored)
+};
+
+enum class InRunCalibrationState : std::uint8_t {
+  kOff,         // mode kOff
+  kConverging,  // learning: not enough rotation yet, or learning again after a change of iron
+  kConverged,   // an estimate is in use
+  kRejected,    // the last fit failed its checks; the stored calibration alone is in use
+};
+
+struct InRunCalibrationStatus {
+  InRunCalibrationState state{InRunCalibrationState::kOff};
+  CalibrationModel estimate{};  // kConverged: the stored calibration with the learned iron applied
+  std::uint32_t generation{0};  // grows by one with each newly converged estimate
+};
+
 struct HostFusionSettings {
   CalibrationModel calibration{};  // identity by default
   LocationSettings location{};
   HostEstimator estimator{HostEstimator::kAhrs};
+  InRunCalibrationMode in_run_calibration{InRunCalibrationMode::kHost};
 };
 
 // Host-side reasons, separate from the estimator's own flag bits (compass::core::EstimatorFlag).
@@ -101,6 +123,7 @@ class HostFusion {
   void reset();
 
   const HostFusionCounters& counters() const;
+  InRunCalibrationStatus in_run_calibration() const;
   // The calibrated samples last fed (for raw_mag "as calibrated").
   Vec3d last_mag_calibrated_ut() const;
 
