@@ -88,10 +88,11 @@ TEST(CompassdSigstop, StoppedSubscriberChangesNothingForOthers) {
     EXPECT_GT(d.samples, 2000u) << id << ": 224 Hz for 10 s";
     EXPECT_EQ(d.gaps, 0u) << id;
     EXPECT_EQ(b.gaps, 0u) << id;
-    // A writer held up by the stopped reader would add its whole stop (seconds) and gaps; a loaded
-    // CI machine adds a scheduling stall now and then (one of ~110 ms seen with ctest -j2).
+    // A writer held up by the stopped reader would add its whole stop (seconds), lose samples and
+    // leave gaps; a loaded 2-core CI machine adds scheduling stalls (p99 ~820 ms seen with a build
+    // beside ctest -j2), so the p99 bound sits between the two.
     EXPECT_LT(p50d, p50b + 10.0) << id;
-    EXPECT_LT(p99d, std::max(3.0 * p99b, 250.0)) << id;
+    EXPECT_LT(p99d, std::max(3.0 * p99b, 2000.0)) << id;
     EXPECT_EQ(sub.status[id].sequence_gaps, 0u) << id;
     EXPECT_EQ(sub.status[id].link_state, compass_msg_STREAMING) << id;
   }

@@ -77,13 +77,31 @@ TEST(ReplayGolden, CaptureThroughTheDaemonGivesTheGoldenEcho) {
   // The daemon publishes the (DISCONNECTED) status every second: once the echo prints it, it is subscribed.
   ASSERT_TRUE(wait_until([&] { return read_file(dir + "/echo.jsonl").find("device_status") != std::string::npos; }, 10s))
       << read_file(dir + "/compassd.err") << read_file(dir + "/echo.err");
-  std::this_thread::sleep_for(700ms);  // the telemetry topics match on their own schedule
+  // The telemetry topics match on their own schedule, later than the status on a loaded machine.
+  std::this_thread::sleep_for(1500ms);
   ChildProcess replay({kBin + "/compass-replay", kData + "sim0-seed42.ccap", "--pty", "--link", dir + "/replay0", "--hold", "1"},
                       dir + "/replay.out", dir + "/replay.err");
   const auto st = replay.wait(30s);
   ASSERT_TRUE(st);
   EXPECT_EQ(WEXITSTATUS(*st), 0) << read_file(dir + "/replay.err");
-  std::this_thread::sleep_for(300ms);
+  // The echo may still be printing the tail of the replay: stop it once its telemetry (not the
+  // status it prints every second) has been still for a second (a loaded machine delays it; a
+  // fixed pause lost the last samples there).
+  const auto telemetry_lines = [&] {
+    std::stringstream in(read_file(dir + "/echo.jsonl"));
+    std::size_t n = 0;
+    for (std::string line; std::getline(in, line);) n += line.find("\"device_status\"") == std::string::npos;
+    return n;
+  };
+  std::size_t printed = 0;
+  wait_until([&] {
+    const std::size_t now = telemetry_lines();
+    const bool still = now == printed;
+    printed = now;
+    if (still) return true;
+    std::this_thread::sleep_for(1s);
+    return false;
+  }, 15s);
   echo.signal(SIGTERM);
   echo.wait(3s);
   daemon.signal(SIGTERM);
