@@ -19,3 +19,6 @@ set_source_files_properties(sim_pipeline.cpp device_loop.cpp PROPERTIES COMPILE_
 # Temperature calibration of the simulated unit (h-thermal); it reads the models' drawn errors.
 target_sources(compass-eval PRIVATE thermal_calibration.cpp)
 set_source_files_properties(thermal_calibration.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
+# The simulator's named scenarios through the host fusion (cmd_scenarios); reads the models' drawn errors.
+target_sources(compass-eval PRIVATE scenario_run.cpp)
+set_source_files_properties(scenario_run.cpp cmd_scenarios.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)

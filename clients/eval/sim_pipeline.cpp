@@ -38,6 +38,7 @@ bool run_simulation(const SimRunSettings& rs, const std::function<void(const Sim
   cs.seed = rs.seed;
   cs.environment = rs.environment;
   cs.errors = rs.errors;
+  cs.scene = rs.scene;
   sim::SimCompass unit(cs, clock);
   ImuHookState hook;
   unit.imu().set_sample_hook(&imu_hook, &hook);

@@ -15,6 +15,7 @@
 #include "bridge/fusion/calibration_procedure.hpp"
 #include "sim/error_model.hpp"
 #include "sim/environment.hpp"
+#include "sim/magnetic_disturbance.hpp"
 #include "sim/motion_profile.hpp"
 #include "sim/world.hpp"
 
@@ -27,6 +28,7 @@ struct SimRunSettings {
   double poll_period_s{0.001};    // how often the "firmware" polls the two sensors
   sim::EnvironmentSettings environment{};
   sim::ErrorSpec errors{};
+  const sim::MagneticScene* scene{nullptr};  // magnets and iron near the unit (null: none)
 };
 
 struct SimTruth {

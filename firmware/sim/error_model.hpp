@@ -70,6 +70,7 @@ class DeviceErrors {
   const M3& soft_iron() const { return soft_iron_; }  // includes the cross-axis terms
   const M3& mag_misalignment() const { return mag_misalign_; }  // body vector → magnetometer axes
   V3 gyro_bias_rad_s(double temperature_c) const;
+  const M3& gyro_matrix() const { return gyro_matrix_; }  // scale and cross-axis
   const M3& acc_matrix() const { return acc_matrix_; }  // scale and cross-axis
   V3 acc_bias_m_s2() const { return acc_bias_m_s2_; }   // at 25 °C
 

@@ -15,7 +15,7 @@ constexpr NamedProfile kProfiles[] = {
     {"static12", ProfileId::kStatic12},       {"dynamic12", ProfileId::kDynamic12},
     {"stability60", ProfileId::kStability60}, {"tempsweep", ProfileId::kTempSweep},
     {"calibration", ProfileId::kCalibration}, {"random", ProfileId::kRandom},
-    {"thermal", ProfileId::kThermal},
+    {"thermal", ProfileId::kThermal},         {"fastbreaks", ProfileId::kFastBreaks},
 };
 constexpr std::uint32_t kRandomWaypoints = 0x7FFFFFFF;  // effectively endless
 // calibration: six faces, then a tumble with short rests (see the header).
@@ -25,6 +25,10 @@ constexpr double kRandomSlot_s = 4.0;
 // thermal: three waypoints per temperature step (level, upside down, level again).
 constexpr std::uint32_t kThermalSteps = 9;
 constexpr double kThermalFirst_c = -30.0, kThermalStep_c = 10.0;
+// fastbreaks: one rest, then fast moves, per block (see the header).
+constexpr std::uint32_t kFastBlockWaypoints = 12;
+constexpr double kFastBreak_s = 6.0, kFastMove_s = 0.6;
+constexpr double kFastBlock_s = kFastBreak_s + kFastBlockWaypoints * kFastMove_s;
 
 // The 36 static/dynamic positions: 12 headings, 12 rolls, 12 pitches.
 Q4 twelve_position(std::uint32_t k) {
@@ -98,7 +102,8 @@ std::uint32_t MotionProfile::waypoint_count() const {
     case ProfileId::kStability60: return 1;
     case ProfileId::kTempSweep: return 7;
     case ProfileId::kCalibration: return kCalibrationFaces + kCalibrationTumble;
-    case ProfileId::kRandom: return kRandomWaypoints;
+    case ProfileId::kRandom:
+    case ProfileId::kFastBreaks: return kRandomWaypoints;
     case ProfileId::kThermal: return 3 * kThermalSteps;
   }
   return 1;
@@ -119,6 +124,7 @@ MotionProfile::Waypoint MotionProfile::waypoint(std::uint32_t k) const {
       w.q = k < kCalibrationFaces ? calibration_face(k) : calibration_tumble(k - kCalibrationFaces);
       break;
     case ProfileId::kRandom: w.q = random_orientation(seed_, k); break;
+    case ProfileId::kFastBreaks: w.q = random_orientation(seed_ ^ 0xFA57B4EA5ull, k); break;
     case ProfileId::kThermal:
       w.temperature_c = kThermalFirst_c + kThermalStep_c * (k / 3);
       if (k % 3 == 1) w.q = from_heading_pitch_roll(0, 0, kPi);  // upside down: roll 180°
@@ -147,6 +153,7 @@ MotionProfile::Slot MotionProfile::slot(std::uint32_t k) const {
       const double move = rng.uniform(1.0, 3.5);
       return {kRandomSlot_s - move, move, false};
     }
+    case ProfileId::kFastBreaks: return {k % kFastBlockWaypoints == 0 ? kFastBreak_s : 0.0, kFastMove_s, false};
     case ProfileId::kThermal:
       // Level hold, flip, upside-down hold, flip back, ramp (the last ramp returns to the start).
       if (k % 3 == 2) return {0.0, 60.0, false};
@@ -156,7 +163,7 @@ MotionProfile::Slot MotionProfile::slot(std::uint32_t k) const {
 }
 
 double MotionProfile::cycle_s() const {
-  if (id_ == ProfileId::kStability60 || id_ == ProfileId::kRandom) return 0.0;
+  if (id_ == ProfileId::kStability60 || id_ == ProfileId::kRandom || id_ == ProfileId::kFastBreaks) return 0.0;
   double total = 0;
   for (std::uint32_t k = 0; k < waypoint_count(); ++k) total += slot(k).hold_s + slot(k).move_s;
   return total;
@@ -171,6 +178,14 @@ MotionState MotionProfile::at(double t_s) const {
   } else if (id_ == ProfileId::kRandom) {
     k = static_cast<std::uint32_t>(t_s / kRandomSlot_s);
     tau = t_s - k * kRandomSlot_s;
+  } else if (id_ == ProfileId::kFastBreaks) {
+    const auto block = static_cast<std::uint32_t>(t_s / kFastBlock_s);
+    tau = t_s - block * kFastBlock_s;
+    k = block * kFastBlockWaypoints;
+    while (k + 1 < (block + 1) * kFastBlockWaypoints && tau >= slot(k).hold_s + slot(k).move_s) {
+      tau -= slot(k).hold_s + slot(k).move_s;
+      ++k;
+    }
   } else {
     const double cycle = cycle_s();
     tau = t_s - cycle * std::floor(t_s / cycle);
@@ -180,7 +195,8 @@ MotionState MotionProfile::at(double t_s) const {
     }
   }
   const Slot s = slot(k);
-  const std::uint32_t next = (id_ == ProfileId::kRandom || k + 1 < waypoint_count()) ? k + 1 : 0;
+  const bool endless = id_ == ProfileId::kRandom || id_ == ProfileId::kFastBreaks;
+  const std::uint32_t next = (endless || k + 1 < waypoint_count()) ? k + 1 : 0;
   const Waypoint a = waypoint(k);
   MotionState out;
   out.position_index = k;

@@ -13,6 +13,9 @@
 //   thermal      a chamber run for the temperature calibration: at -30..50 °C in 10 °C steps, 90 s
 //                level, a 4 s flip, 90 s upside down (body z down: z's bias tempco apart from its
 //                sensitivity's), a 4 s flip back, then a 60 s ramp to the next step, still and level.
+//   fastbreaks   fast rotation with breaks: 6 s at rest, then 12 fast moves of 0.6 s each through
+//                seeded random orientations (raised-cosine rate, peaks up to 470 °/s), repeated
+//                every 13.2 s.
 // Every segment is computed from its index alone (random access), so models may look at any time.
 #pragma once
 
@@ -23,7 +26,7 @@
 namespace compass::sim {
 
 enum class ProfileId : std::uint8_t { kStatic12, kDynamic12, kStability60, kTempSweep, kCalibration, kRandom,
-                                       kThermal };
+                                       kThermal, kFastBreaks };
 
 // Parse a profile name; false if unknown.
 bool parse_profile(const char* name, ProfileId& out);

@@ -19,6 +19,7 @@ struct SimCompassSettings {
   std::uint64_t seed{1};
   EnvironmentSettings environment{};
   ErrorSpec errors{};
+  const MagneticScene* scene{nullptr};  // magnets and iron near the compass (null: none); outlives the unit
   bool imu_present{true};
   bool mag_present{true};
   bool baro_present{true};

@@ -1,10 +1,12 @@
 // Ground truth of one simulated compass at any instant: orientation, angular rate, specific force,
-// field in the body frame, temperature and pressure. The chip models sample it at their own rates.
+// field in the body frame (the Earth's plus any magnet or iron nearby), temperature and pressure.
+// The chip models sample it at their own rates.
 #pragma once
 
 #include <cstdint>
 
 #include "sim/environment.hpp"
+#include "sim/magnetic_disturbance.hpp"
 #include "sim/motion_profile.hpp"
 
 namespace compass::sim {
@@ -14,7 +16,8 @@ struct Truth {
   Q4 q_body_to_enu{};
   V3 gyro_rad_s{};          // body frame
   V3 acc_m_s2{};            // specific force, body frame (+g on z when flat and still)
-  V3 mag_ut{};              // Earth's field, body frame (before hard/soft iron)
+  V3 mag_ut{};              // field at the sensor, body frame: Earth's + disturbance (before hard/soft iron)
+  V3 disturbance_ut{};      // the part of mag_ut from magnets and iron nearby (body frame)
   double temperature_c{25};
   double pressure_pa{101325};
   std::uint32_t position_index{0};
@@ -23,8 +26,10 @@ struct Truth {
 
 class World {
  public:
-  World(const MotionProfile& profile, const EnvironmentSettings& env)
-      : profile_(profile), env_(env), field_enu_(earth_field_enu_ut(env)),
+  // `scene` (may be null: none) must outlive the world; it is held by pointer so that a world without
+  // disturbances (the QEMU image's) costs no RAM for them.
+  World(const MotionProfile& profile, const EnvironmentSettings& env, const MagneticScene* scene = nullptr)
+      : profile_(profile), env_(env), scene_(scene), field_enu_(earth_field_enu_ut(env)),
         pressure_pa_(pressure_at_altitude_pa(env.altitude_m, env.sea_level_pressure_pa)) {}
   Truth at(double t_s) const {
     const MotionState m = profile_.at(t_s);
@@ -33,7 +38,8 @@ class World {
     t.q_body_to_enu = m.q_body_to_enu;
     t.gyro_rad_s = m.gyro_rad_s;
     t.acc_m_s2 = rotate_inverse(m.q_body_to_enu, {0, 0, kGravity_m_s2});
-    t.mag_ut = rotate_inverse(m.q_body_to_enu, field_enu_);
+    if (scene_) t.disturbance_ut = scene_->field_body_ut(t_s, m.q_body_to_enu, field_enu_);
+    t.mag_ut = rotate_inverse(m.q_body_to_enu, field_enu_) + t.disturbance_ut;
     t.temperature_c = m.temperature_c;
     t.pressure_pa = pressure_pa_;
     t.position_index = m.position_index;
@@ -43,10 +49,12 @@ class World {
   const EnvironmentSettings& environment() const { return env_; }
   V3 field_enu_ut() const { return field_enu_; }
   const MotionProfile& profile() const { return profile_; }
+  const MagneticScene* scene() const { return scene_; }
 
  private:
   MotionProfile profile_;
   EnvironmentSettings env_;
+  const MagneticScene* scene_;
   V3 field_enu_;
   double pressure_pa_;
 };

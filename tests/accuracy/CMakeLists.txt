@@ -12,3 +12,7 @@ if(COMPASS_BENCHMARKS)
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(bench_estimator PROPERTIES LABELS bench TIMEOUT 120)
 endif()
+# compass-eval scenarios: the simulator's scenarios through the host fusion and the thesis (runs the executable).
+compass_gtest(NAME test_eval_scenarios SOURCES test_eval_scenarios.cpp LIBS nlohmann_json::nlohmann_json
+              LABELS accuracy TIMEOUT 300)
+add_dependencies(test_eval_scenarios compass-eval)

@@ -1,0 +1,266 @@
+// compass-eval scenarios [--json] [--scenario NAME]... [--estimator host|thesis]... [--seed S] [--list]
+// Runs the simulator's named scenarios (firmware/sim/scenario.hpp: magnets attached at 1..5 cm,
+// iron, a still compass with a magnet or iron put beside it, fast rotation with breaks,
+// uncalibrated units) through the host fusion compassd runs and through the thesis's method, and
+// scores them with the BROAD metric in magnetic north. One JSON line per scenario and estimator
+// with broad's keys plus the scenario's own, then a mean row per estimator.
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "command_registry.hpp"
+#include "scenario_run.hpp"
+
+namespace compass::eval {
+namespace {
+
+constexpr double kTail_s = 60.0;  // the last minute: the state a run settles into
+
+struct ScenariosOptions {
+  bool json{false};
+  bool list{false};
+  std::uint64_t seed{0};
+  std::vector<std::string> scenarios;
+  std::vector<std::string> estimators;
+};
+
+const char* estimator_name(fusion::HostEstimator e) { return e == fusion::HostEstimator::kThesis ? "thesis" : "host"; }
+
+nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+struct Row {
+  nlohmann::json j;
+  WindowScore overall;
+  double worst_excess_deg{NAN};
+};
+
+// The same run without its magnets and iron, shared by every scenario with that unit and motion.
+class ReferenceRuns {
+ public:
+  using Key = std::tuple<int, std::uint64_t, double, int>;
+  const std::vector<ScenarioTrace>* get(const sim::Scenario& s, std::uint64_t seed,
+                                        const std::vector<fusion::HostEstimator>& estimators, std::string& error) {
+    const Key key = key_of(s, seed);
+    auto it = runs_.find(key);
+    if (it != runs_.end()) return &it->second;
+    std::vector<ScenarioTrace> traces;
+    ScenarioRunOptions o;
+    o.seed = seed;
+    o.with_scene = false;
+    if (!run_scenario(s, o, estimators, traces, error)) return nullptr;
+    return &runs_.emplace(key, std::move(traces)).first->second;
+  }
+  // A scenario without sources is its own reference.
+  void put(const sim::Scenario& s, std::uint64_t seed, const std::vector<ScenarioTrace>& traces) {
+    runs_.emplace(key_of(s, seed), traces);
+  }
+
+ private:
+  static Key key_of(const sim::Scenario& s, std::uint64_t seed) {
+    return {int(s.profile), seed, s.duration_s, int(s.calibration)};
+  }
+  std::map<Key, std::vector<ScenarioTrace>> runs_;
+};
+
+Row score_row(const sim::Scenario& s, std::uint64_t seed, fusion::HostEstimator est, const ScenarioTrace& trace,
+              const ScenarioTrace* reference) {
+  Row row;
+  row.overall = score_window(trace, s.score_from_s, s.duration_s);
+  const WindowScore& o = row.overall;
+  nlohmann::json j{{"trial", s.name},
+                   {"estimator", estimator_name(est)},
+                   {"samples", o.samples},
+                   {"total_rmse_deg", number_or_null(o.total_rmse_deg)},
+                   {"heading_rmse_deg", number_or_null(o.heading_rmse_deg)},
+                   {"inclination_rmse_deg", number_or_null(o.inclination_rmse_deg)},
+                   {"heading_within_1sigma", number_or_null(o.heading_within_1sigma)},
+                   {"ns_per_sample", trace.ns_per_sample},
+                   {"seed", seed},
+                   {"duration_s", s.duration_s},
+                   {"score_from_s", s.score_from_s},
+                   {"calibrated", s.calibration == sim::ScenarioCalibration::kExact}};
+  const WindowScore tail = score_window(trace, s.duration_s - kTail_s, s.duration_s);
+  j["tail_heading_rmse_deg"] = number_or_null(tail.heading_rmse_deg);
+  j["tail_heading_within_1sigma"] = number_or_null(tail.heading_within_1sigma);
+
+  sim::ScenarioEvent events[2 * sim::MagneticScene::kMaxSources];
+  const std::uint32_t n = sim::scenario_events(s, events, 2 * sim::MagneticScene::kMaxSources);
+  if (n > 0 && reference) {
+    nlohmann::json list = nlohmann::json::array();
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const double from = events[i].t_s + sim::kEventSettle_s, to = from + sim::kEventWindow_s;
+      const WindowScore w = score_window(trace, from, to);
+      const WindowScore r = score_window(*reference, from, to);
+      const double excess = w.heading_rmse_deg - r.heading_rmse_deg;
+      list.push_back({{"event", events[i].kind == sim::ScenarioEvent::kAttach ? "attach" : "remove"},
+                      {"t_s", events[i].t_s},
+                      {"window_s", {from, to}},
+                      {"heading_rmse_deg", number_or_null(w.heading_rmse_deg)},
+                      {"reference_heading_rmse_deg", number_or_null(r.heading_rmse_deg)},
+                      {"excess_deg", number_or_null(excess)},
+                      {"heading_within_1sigma", number_or_null(w.heading_within_1sigma)}});
+      if (std::isfinite(excess) && !(excess <= row.worst_excess_deg)) row.worst_excess_deg = excess;
+    }
+    j["events"] = list;
+    j["worst_window_excess_deg"] = number_or_null(row.worst_excess_deg);
+  }
+  if (s.calibration == sim::ScenarioCalibration::kNone) {
+    j["converged_at_s"] = number_or_null(trace.converged_at_s);
+    const WindowScore c = std::isfinite(trace.converged_at_s) ? score_window(trace, trace.converged_at_s, s.duration_s)
+                                                              : WindowScore{};
+    j["heading_rmse_converged_deg"] = number_or_null(c.heading_rmse_deg);
+    j["heading_within_1sigma_converged"] = number_or_null(c.heading_within_1sigma);
+  }
+  row.j = std::move(j);
+  return row;
+}
+
+std::string fmt(double v, const char* f = "%.3f") {
+  if (!std::isfinite(v)) return "-";
+  char b[32];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+void print_table_header() {
+  std::printf("%-22s %-7s %8s %8s %8s %8s %9s %9s %7s\n", "scenario", "est.", "total", "heading", "incl.",
+              "in 1sig", "win.exc.", "tail hdg", "samples");
+  std::printf("%-22s %-7s %8s %8s %8s %8s %9s %9s %7s\n", "", "", "deg", "deg", "deg", "frac", "deg", "deg", "");
+}
+
+void print_table_row(const Row& r) {
+  const nlohmann::json& j = r.j;
+  auto num = [&](const char* k) { return j.contains(k) && j[k].is_number() ? j[k].get<double>() : NAN; };
+  std::printf("%-22s %-7s %8s %8s %8s %8s %9s %9s %7zu\n", j["trial"].get<std::string>().c_str(),
+              j["estimator"].get<std::string>().c_str(), fmt(num("total_rmse_deg")).c_str(),
+              fmt(num("heading_rmse_deg")).c_str(), fmt(num("inclination_rmse_deg")).c_str(),
+              fmt(num("heading_within_1sigma"), "%.2f").c_str(), fmt(r.worst_excess_deg, "%+.3f").c_str(),
+              fmt(num("tail_heading_rmse_deg")).c_str(), r.overall.samples);
+}
+
+int run_scenarios(const ScenariosOptions& o) {
+  if (o.list) {
+    for (std::uint32_t i = 0; i < sim::scenario_count(); ++i)
+      std::printf("%-22s %s\n", sim::scenario(i).name, sim::scenario(i).description);
+    return 0;
+  }
+  std::vector<const sim::Scenario*> chosen;
+  for (const std::string& name : o.scenarios) {
+    const sim::Scenario* s = sim::find_scenario(name.c_str());
+    if (!s) {
+      std::fprintf(stderr, "compass-eval scenarios: unknown scenario '%s' (--list names them)\n", name.c_str());
+      return 2;
+    }
+    chosen.push_back(s);
+  }
+  if (chosen.empty())
+    for (std::uint32_t i = 0; i < sim::scenario_count(); ++i) chosen.push_back(&sim::scenario(i));
+  std::vector<fusion::HostEstimator> estimators;
+  for (const std::string& e : o.estimators) {
+    if (e == "host") estimators.push_back(fusion::HostEstimator::kAhrs);
+    else if (e == "thesis") estimators.push_back(fusion::HostEstimator::kThesis);
+    else {
+      std::fprintf(stderr, "compass-eval scenarios: unknown estimator '%s' (host|thesis)\n", e.c_str());
+      return 2;
+    }
+  }
+  if (estimators.empty()) estimators = {fusion::HostEstimator::kAhrs, fusion::HostEstimator::kThesis};
+
+  if (!o.json) print_table_header();
+  ReferenceRuns references;
+  std::vector<std::vector<Row>> rows(estimators.size());
+  int status = 0;
+  for (const sim::Scenario* s : chosen) {
+    const std::uint64_t seed = o.seed ? o.seed : s->seed;
+    std::vector<ScenarioTrace> traces;
+    std::string error;
+    ScenarioRunOptions ro;
+    ro.seed = seed;
+    if (!run_scenario(*s, ro, estimators, traces, error)) {
+      std::fprintf(stderr, "compass-eval scenarios: %s\n", error.c_str());
+      status = 1;
+      continue;
+    }
+    const std::vector<ScenarioTrace>* reference = nullptr;
+    if (s->scene.count == 0) {
+      references.put(*s, seed, traces);
+    } else if (sim::ScenarioEvent ev[1]; sim::scenario_events(*s, ev, 1) > 0) {
+      reference = references.get(*s, seed, estimators, error);
+      if (!reference) {
+        std::fprintf(stderr, "compass-eval scenarios: %s (reference run)\n", error.c_str());
+        status = 1;
+      }
+    }
+    for (std::size_t i = 0; i < estimators.size(); ++i) {
+      Row row = score_row(*s, seed, estimators[i], traces[i], reference ? &(*reference)[i] : nullptr);
+      if (o.json) std::printf("%s\n", row.j.dump().c_str());
+      else print_table_row(row);
+      std::fflush(stdout);
+      rows[i].push_back(std::move(row));
+    }
+  }
+  for (std::size_t i = 0; i < estimators.size(); ++i) {
+    if (rows[i].empty()) continue;
+    double total = 0, heading = 0, inclination = 0, within = 0, ns = 0, worst = NAN;
+    std::size_t samples = 0, with_within = 0;
+    for (const Row& r : rows[i]) {
+      total += r.overall.total_rmse_deg;
+      heading += r.overall.heading_rmse_deg;
+      inclination += r.overall.inclination_rmse_deg;
+      if (std::isfinite(r.overall.heading_within_1sigma)) {
+        within += r.overall.heading_within_1sigma;
+        ++with_within;
+      }
+      ns += r.j["ns_per_sample"].get<double>();
+      samples += r.overall.samples;
+      if (std::isfinite(r.worst_excess_deg) && !(r.worst_excess_deg <= worst)) worst = r.worst_excess_deg;
+    }
+    const double n = double(rows[i].size());
+    Row mean;
+    mean.overall.samples = samples;
+    mean.worst_excess_deg = worst;
+    mean.j = nlohmann::json{{"trial", "mean"},
+                            {"estimator", estimator_name(estimators[i])},
+                            {"samples", samples},
+                            {"total_rmse_deg", total / n},
+                            {"heading_rmse_deg", heading / n},
+                            {"inclination_rmse_deg", inclination / n},
+                            {"heading_within_1sigma", with_within ? number_or_null(within / double(with_within))
+                                                                  : nlohmann::json(nullptr)},
+                            {"ns_per_sample", ns / n},
+                            {"trials", rows[i].size()},
+                            {"worst_window_excess_deg", number_or_null(worst)}};
+    if (o.json) std::printf("%s\n", mean.j.dump().c_str());
+    else print_table_row(mean);
+  }
+  if (!o.json)
+    std::printf("\nBROAD metric in magnetic north over t >= score_from_s; in 1sig: fraction of samples whose heading "
+                "error is within the stated 1-sigma; win.exc.: worst heading RMSE over the 30 s starting 30 s after "
+                "an attach/remove, minus the same window without the source; tail hdg: heading RMSE of the last "
+                "%.0f s.\n",
+                kTail_s);
+  return status;
+}
+
+std::function<int()> setup_scenarios(CLI::App& app) {
+  auto o = std::make_shared<ScenariosOptions>();
+  app.add_flag("--json", o->json, "JSON lines only on stdout (one per scenario and estimator, then a mean row each)");
+  app.add_option("--scenario", o->scenarios, "run only this scenario (repeatable; default: all, see --list)");
+  app.add_option("--estimator", o->estimators,
+                 "host: compassd's host fusion; thesis: the thesis's method in the same fusion (repeatable; "
+                 "default: both)");
+  app.add_option("--seed", o->seed, "use this unit seed for every scenario (default 0: each scenario's own)");
+  app.add_flag("--list", o->list, "print the scenarios' names and descriptions, run nothing");
+  return [o] { return run_scenarios(*o); };
+}
+
+}  // namespace
+
+COMPASS_EVAL_COMMAND(scenarios, "score the host fusion and the thesis on the simulator's scenarios", setup_scenarios);
+
+}  // namespace compass::eval
