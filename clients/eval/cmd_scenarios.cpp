@@ -83,7 +83,7 @@ Row score_row(const sim::Scenario& s, std::uint64_t seed, fusion::HostEstimator 
                    {"seed", seed},
                    {"duration_s", s.duration_s},
                    {"score_from_s", s.score_from_s},
-                   {"calibrated", s.calibration == sim::ScenarioCalibration::kExact}};
+                   {"calibrated", s.calibration != sim::ScenarioCalibration::kNone}};
   const WindowScore tail = score_window(trace, s.duration_s - kTail_s, s.duration_s);
   j["tail_heading_rmse_deg"] = number_or_null(tail.heading_rmse_deg);
   j["tail_heading_within_1sigma"] = number_or_null(tail.heading_within_1sigma);

@@ -90,10 +90,22 @@ DisturbanceSource world_iron() {
   return s;
 }
 
+// The same magnet on the table 20 cm away while the compass tumbles in place beside it (≈ 4 µT,
+// fixed in the world): from 60 s to 150 s, as the attach runs.
+DisturbanceSource world_magnet_beside_tumbling() {
+  DisturbanceSource s = world_magnet();
+  s.position_m = 0.20 * V3{-0.6, -0.8, 0.0};
+  s.on_s = kAttach_s;
+  s.off_s = kRemove_s;
+  return s;
+}
+
 Scenario still(const char* name, const char* description, const MagneticScene& scene) {
   return {name, description, ProfileId::kStability60, kTumbleSeed, kStillRun_s, kScoreFrom_s,
           ScenarioCalibration::kExact, scene};
 }
+
+constexpr std::uint32_t kCount = 15;
 
 const Scenario* table() {
   static const Scenario kTable[] = {
@@ -116,21 +128,25 @@ const Scenario* table() {
             one(world_magnet())),
       still("still_iron", "still compass, steel sphere (3 cm) put 8 cm away at 40 s, taken away at 120 s",
             one(world_iron())),
+      tumbling("world_magnet", "tumbling in place beside a magnet (0.3 A m2, 20 cm) put there at 60 s, gone at 150 s",
+               one(world_magnet_beside_tumbling())),
       {"fast_breaks", "fast rotation (up to 470 deg/s) with 6 s breaks, calibrated", ProfileId::kFastBreaks, 31,
        240.0, kScoreFrom_s, ScenarioCalibration::kExact, {}},
+      {"fast_breaks_gyro_scale", "as fast_breaks, the gyroscope's scale (+-3 %) and cross-axis not calibrated",
+       ProfileId::kFastBreaks, 31, 240.0, kScoreFrom_s, ScenarioCalibration::kExactGyroScale, {}},
       // The two units compassd --simulate 2 starts (compass-sim's seeds for sim0 and sim1).
       {"uncalibrated_sim0", "tumbling, nothing calibrated (hard and soft iron as drawn): compassd's sim0",
        ProfileId::kRandom, 1000003, 300.0, kScoreFrom_s, ScenarioCalibration::kNone, {}},
       {"uncalibrated_sim1", "tumbling, nothing calibrated (hard and soft iron as drawn): compassd's sim1",
        ProfileId::kRandom, 1000004, 300.0, kScoreFrom_s, ScenarioCalibration::kNone, {}},
   };
-  static_assert(sizeof kTable / sizeof kTable[0] == 13, "scenario_count() below");
+  static_assert(sizeof kTable / sizeof kTable[0] == kCount, "kCount");
   return kTable;
 }
 
 }  // namespace
 
-std::uint32_t scenario_count() { return 13; }
+std::uint32_t scenario_count() { return kCount; }
 
 const Scenario& scenario(std::uint32_t index) { return table()[index < scenario_count() ? index : 0]; }
 
