@@ -1,4 +1,4 @@
-// compass-eval scenarios [--json] [--scenario NAME]... [--estimator host|thesis]... [--seed S] [--list]
+// compass-eval scenarios [--json] [--scenario NAME]... [--estimator host|thesis]... [--seed S] [--seeds N] [--list]
 // Runs the simulator's named scenarios (firmware/sim/scenario.hpp: magnets attached at 1..5 cm,
 // iron, a still compass with a magnet or iron put beside it, fast rotation with breaks,
 // uncalibrated units) through the host fusion compassd runs and through the thesis's method, and
@@ -25,6 +25,7 @@ struct ScenariosOptions {
   bool json{false};
   bool list{false};
   std::uint64_t seed{0};
+  unsigned seeds{1};
   std::vector<std::string> scenarios;
   std::vector<std::string> estimators;
 };
@@ -128,15 +129,16 @@ std::string fmt(double v, const char* f = "%.3f") {
 }
 
 void print_table_header() {
-  std::printf("%-22s %-7s %8s %8s %8s %8s %9s %9s %7s\n", "scenario", "est.", "total", "heading", "incl.",
+  std::printf("%-22s %8s %-7s %8s %8s %8s %8s %9s %9s %7s\n", "scenario", "seed", "est.", "total", "heading", "incl.",
               "in 1sig", "win.exc.", "tail hdg", "samples");
-  std::printf("%-22s %-7s %8s %8s %8s %8s %9s %9s %7s\n", "", "", "deg", "deg", "deg", "frac", "deg", "deg", "");
+  std::printf("%-22s %8s %-7s %8s %8s %8s %8s %9s %9s %7s\n", "", "", "", "deg", "deg", "deg", "frac", "deg", "deg", "");
 }
 
 void print_table_row(const Row& r) {
   const nlohmann::json& j = r.j;
   auto num = [&](const char* k) { return j.contains(k) && j[k].is_number() ? j[k].get<double>() : NAN; };
-  std::printf("%-22s %-7s %8s %8s %8s %8s %9s %9s %7zu\n", j["trial"].get<std::string>().c_str(),
+  const std::string seed = j.contains("seed") ? std::to_string(j["seed"].get<std::uint64_t>()) : "";
+  std::printf("%-22s %8s %-7s %8s %8s %8s %8s %9s %9s %7zu\n", j["trial"].get<std::string>().c_str(), seed.c_str(),
               j["estimator"].get<std::string>().c_str(), fmt(num("total_rmse_deg")).c_str(),
               fmt(num("heading_rmse_deg")).c_str(), fmt(num("inclination_rmse_deg")).c_str(),
               fmt(num("heading_within_1sigma"), "%.2f").c_str(), fmt(r.worst_excess_deg, "%+.3f").c_str(),
@@ -175,8 +177,10 @@ int run_scenarios(const ScenariosOptions& o) {
   ReferenceRuns references;
   std::vector<std::vector<Row>> rows(estimators.size());
   int status = 0;
-  for (const sim::Scenario* s : chosen) {
-    const std::uint64_t seed = o.seed ? o.seed : s->seed;
+  std::vector<std::pair<const sim::Scenario*, std::uint64_t>> runs;
+  for (unsigned k = 0; k < o.seeds; ++k)
+    for (const sim::Scenario* s : chosen) runs.emplace_back(s, (o.seed ? o.seed : s->seed) + k);
+  for (const auto& [s, seed] : runs) {
     std::vector<ScenarioTrace> traces;
     std::string error;
     ScenarioRunOptions ro;
@@ -255,6 +259,9 @@ std::function<int()> setup_scenarios(CLI::App& app) {
                  "host: compassd's host fusion; thesis: the thesis's method in the same fusion (repeatable; "
                  "default: both)");
   app.add_option("--seed", o->seed, "use this unit seed for every scenario (default 0: each scenario's own)");
+  app.add_option("--seeds", o->seeds, "run every scenario with N consecutive seeds from the first (rows per seed, one mean)")
+      ->check(CLI::Range(1u, 1000u))
+      ->capture_default_str();
   app.add_flag("--list", o->list, "print the scenarios' names and descriptions, run nothing");
   return [o] { return run_scenarios(*o); };
 }
