@@ -1,4 +1,5 @@
-// compass-eval scenarios [--json] [--scenario NAME]... [--estimator host|thesis]... [--seed S] [--seeds N] [--list]
+// compass-eval scenarios [--json] [--scenario NAME]... [--estimator host|thesis]... [--seed S] [--seeds N]
+//                       [--trace-dir DIR] [--list]
 // Runs the simulator's named scenarios (firmware/sim/scenario.hpp: magnets attached at 1..5 cm,
 // iron, a still compass with a magnet or iron put beside it, fast rotation with breaks,
 // uncalibrated units) through the host fusion compassd runs and through the thesis's method, and
@@ -26,6 +27,7 @@ struct ScenariosOptions {
   bool list{false};
   std::uint64_t seed{0};
   unsigned seeds{1};
+  std::string trace_dir;
   std::vector<std::string> scenarios;
   std::vector<std::string> estimators;
 };
@@ -121,6 +123,24 @@ Row score_row(const sim::Scenario& s, std::uint64_t seed, fusion::HostEstimator 
   return row;
 }
 
+// DIR/<scenario>_<seed>_<estimator>.csv: every IMU sample's errors and stated 1-sigma, for plots.
+bool write_trace(const std::string& dir, const sim::Scenario& s, std::uint64_t seed, fusion::HostEstimator est,
+                 const ScenarioTrace& trace) {
+  const std::string path = dir + "/" + s.name + "_" + std::to_string(seed) + "_" + estimator_name(est) + ".csv";
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) {
+    std::fprintf(stderr, "compass-eval scenarios: cannot write %s\n", path.c_str());
+    return false;
+  }
+  std::fprintf(f, "t_s,valid,total_deg,heading_deg,inclination_deg,heading_sigma_deg\n");
+  for (const ScenarioSample& x : trace.samples)
+    std::fprintf(f, "%.6f,%d,%.5f,%.5f,%.5f,%.5f\n", x.t_s, x.valid ? 1 : 0, x.total_deg, x.heading_deg,
+                 x.inclination_deg, x.heading_sigma_deg);
+  const bool ok = std::fclose(f) == 0;
+  if (!ok) std::fprintf(stderr, "compass-eval scenarios: cannot write %s\n", path.c_str());
+  return ok;
+}
+
 std::string fmt(double v, const char* f = "%.3f") {
   if (!std::isfinite(v)) return "-";
   char b[32];
@@ -201,6 +221,7 @@ int run_scenarios(const ScenariosOptions& o) {
       }
     }
     for (std::size_t i = 0; i < estimators.size(); ++i) {
+      if (!o.trace_dir.empty() && !write_trace(o.trace_dir, *s, seed, estimators[i], traces[i])) status = 1;
       Row row = score_row(*s, seed, estimators[i], traces[i], reference ? &(*reference)[i] : nullptr);
       if (o.json) std::printf("%s\n", row.j.dump().c_str());
       else print_table_row(row);
@@ -262,6 +283,9 @@ std::function<int()> setup_scenarios(CLI::App& app) {
   app.add_option("--seeds", o->seeds, "run every scenario with N consecutive seeds from the first (rows per seed, one mean)")
       ->check(CLI::Range(1u, 1000u))
       ->capture_default_str();
+  app.add_option("--trace-dir", o->trace_dir,
+                 "also write DIR/<scenario>_<seed>_<estimator>.csv: per IMU sample t_s, valid, total_deg, heading_deg, "
+                 "inclination_deg, heading_sigma_deg");
   app.add_flag("--list", o->list, "print the scenarios' names and descriptions, run nothing");
   return [o] { return run_scenarios(*o); };
 }

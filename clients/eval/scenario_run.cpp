@@ -52,7 +52,8 @@ void truth_magnetic(const double q_true[4], double declination_deg, double out[4
 
 }  // namespace
 
-fusion::CalibrationModel exact_calibration(std::uint64_t seed, bool gyro_matrix) {
+fusion::CalibrationModel unit_calibration(std::uint64_t seed, sim::ScenarioCalibration which) {
+  if (which == sim::ScenarioCalibration::kNone) return {};
   sim::SimClock clock(0.0);
   sim::SimCompassSettings cs;
   cs.seed = seed;
@@ -72,7 +73,7 @@ fusion::CalibrationModel exact_calibration(std::uint64_t seed, bool gyro_matrix)
   sim::Rng rng(seed ^ 0x6B1A5ull);
   const sim::V3 bias = e.gyro_bias_rad_s(25.0);
   for (int i = 0; i < 3; ++i) c.gyro_bias_rad_s[i] = bias[i] + rng.gaussian(kStoredGyroBiasResidual_dps) * kDeg;
-  if (gyro_matrix) c.gyro_matrix = inverse(e.gyro_matrix());
+  if (which == sim::ScenarioCalibration::kExact) c.gyro_matrix = inverse(e.gyro_matrix());
   c.reference_temperature_c = 25.0;
   // What an ellipsoid fit of this unit would report: the field, the noise as residual, full cover.
   const sim::EnvironmentSettings env = scenario_environment();
@@ -92,10 +93,7 @@ bool run_scenario(const sim::Scenario& s, const ScenarioRunOptions& o,
   rs.environment = scenario_environment();
   rs.scene = o.with_scene ? &s.scene : nullptr;
 
-  const fusion::CalibrationModel calibration =
-      s.calibration == sim::ScenarioCalibration::kNone
-          ? fusion::CalibrationModel{}
-          : exact_calibration(rs.seed, s.calibration == sim::ScenarioCalibration::kExact);
+  const fusion::CalibrationModel calibration = unit_calibration(rs.seed, s.calibration);
   std::vector<fusion::HostFusion> fusions;
   for (const fusion::HostEstimator est : estimators) {
     fusion::HostFusionSettings fs;

@@ -43,9 +43,9 @@ bool run_scenario(const sim::Scenario& s, const ScenarioRunOptions& o,
 // The unit's drawn errors at 25 °C inverted into a calibration model, as an ideal calibration
 // procedure would find them: magnetometer hard and soft iron and misalignment, accelerometer bias
 // and matrix, gyroscope matrix, and the gyroscope bias of an earlier power-up (off by a drawn
-// residual of 0.05 °/s per axis). The noise and the gyro bias walk stay uncorrected; without
-// `gyro_matrix` so do the gyroscope's scale and cross-axis errors.
-fusion::CalibrationModel exact_calibration(std::uint64_t seed, bool gyro_matrix = true);
+// residual of 0.05 °/s per axis). The noise and the gyro bias walk stay uncorrected; with
+// kExactGyroScale so do the gyroscope's scale and cross-axis errors; kNone gives identity.
+fusion::CalibrationModel unit_calibration(std::uint64_t seed, sim::ScenarioCalibration which);
 
 // RMSE and 1-sigma coverage over the valid samples with from_s <= t < to_s.
 struct WindowScore {
