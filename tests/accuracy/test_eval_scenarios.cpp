@@ -4,6 +4,11 @@
 // thesis's method must both meet by far are asserted.
 #include <gtest/gtest.h>
 
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
 #include <map>
 #include <set>
 #include <string>
@@ -144,4 +149,29 @@ TEST(EvalScenarios, RejectsUnknownNamesAndPrintsATableWithoutJson) {
   EXPECT_NE(t.out.find("reference"), std::string::npos);
   EXPECT_NE(t.out.find("thesis"), std::string::npos);
   EXPECT_EQ(t.out.find('{'), std::string::npos) << "a table, not JSON";
+}
+
+TEST(EvalScenarios, TraceDirHoldsEverySample) {
+  char dir[] = "/tmp/compass-eval-trace-XXXXXX";
+  ASSERT_NE(::mkdtemp(dir), nullptr);
+  const ScenariosRun r = run_scenarios(std::string("--json --scenario still_iron --estimator host --trace-dir ") + dir);
+  ASSERT_EQ(r.status, 0);
+  ASSERT_EQ(r.rows.size(), 1u);
+  const std::string path = std::string(dir) + "/still_iron_11_host.csv";
+  std::ifstream f(path);
+  ASSERT_TRUE(f.good()) << path;
+  std::string line;
+  std::getline(f, line);
+  EXPECT_EQ(line, "t_s,valid,total_deg,heading_deg,inclination_deg,heading_sigma_deg");
+  std::size_t rows = 0, scored = 0;
+  while (std::getline(f, line)) {
+    ++rows;
+    const double t = std::stod(line.substr(0, line.find(',')));
+    if (t >= r.rows[0].at("score_from_s").get<double>() && t < r.rows[0].at("duration_s").get<double>()) ++scored;
+  }
+  // Every IMU sample (224.2 Hz); those in score_from_s <= t < duration_s are the ones the row counts.
+  EXPECT_NEAR(double(rows), 180.0 * 224.2, 180.0 * 224.2 * 0.01);
+  EXPECT_EQ(scored, r.rows[0].at("samples").get<std::size_t>());
+  std::remove(path.c_str());
+  ::rmdir(dir);
 }
