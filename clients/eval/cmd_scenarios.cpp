@@ -1,5 +1,5 @@
 // compass-eval scenarios [--json] [--scenario NAME]... [--estimator host|thesis]... [--seed S] [--seeds N]
-//                       [--trace-dir DIR] [--list]
+//                       [--in-run-calibration off|host] [--trace-dir DIR] [--list]
 // Runs the simulator's named scenarios (firmware/sim/scenario.hpp: magnets attached at 1..5 cm,
 // iron, a still compass with a magnet or iron put beside it, fast rotation with breaks,
 // uncalibrated units) through the host fusion compassd runs and through the thesis's method, and
@@ -28,6 +28,7 @@ struct ScenariosOptions {
   std::uint64_t seed{0};
   unsigned seeds{1};
   std::string trace_dir;
+  std::string in_run{"host"};
   std::vector<std::string> scenarios;
   std::vector<std::string> estimators;
 };
@@ -46,6 +47,7 @@ struct Row {
 class ReferenceRuns {
  public:
   using Key = std::tuple<int, std::uint64_t, double, int>;
+  explicit ReferenceRuns(fusion::InRunCalibrationMode in_run) : in_run_(in_run) {}
   const std::vector<ScenarioTrace>* get(const sim::Scenario& s, std::uint64_t seed,
                                         const std::vector<fusion::HostEstimator>& estimators, std::string& error) {
     const Key key = key_of(s, seed);
@@ -55,6 +57,7 @@ class ReferenceRuns {
     ScenarioRunOptions o;
     o.seed = seed;
     o.with_scene = false;
+    o.in_run_calibration = in_run_;
     if (!run_scenario(s, o, estimators, traces, error)) return nullptr;
     return &runs_.emplace(key, std::move(traces)).first->second;
   }
@@ -67,11 +70,12 @@ class ReferenceRuns {
   static Key key_of(const sim::Scenario& s, std::uint64_t seed) {
     return {int(s.profile), seed, s.duration_s, int(s.calibration)};
   }
+  fusion::InRunCalibrationMode in_run_;
   std::map<Key, std::vector<ScenarioTrace>> runs_;
 };
 
-Row score_row(const sim::Scenario& s, std::uint64_t seed, fusion::HostEstimator est, const ScenarioTrace& trace,
-              const ScenarioTrace* reference) {
+Row score_row(const sim::Scenario& s, std::uint64_t seed, fusion::HostEstimator est, const std::string& in_run,
+              const ScenarioTrace& trace, const ScenarioTrace* reference) {
   Row row;
   row.overall = score_window(trace, s.score_from_s, s.duration_s);
   const WindowScore& o = row.overall;
@@ -86,7 +90,8 @@ Row score_row(const sim::Scenario& s, std::uint64_t seed, fusion::HostEstimator 
                    {"seed", seed},
                    {"duration_s", s.duration_s},
                    {"score_from_s", s.score_from_s},
-                   {"calibrated", s.calibration != sim::ScenarioCalibration::kNone}};
+                   {"calibrated", s.calibration != sim::ScenarioCalibration::kNone},
+                   {"in_run_calibration", in_run}};
   const WindowScore tail = score_window(trace, s.duration_s - kTail_s, s.duration_s);
   j["tail_heading_rmse_deg"] = number_or_null(tail.heading_rmse_deg);
   j["tail_heading_within_1sigma"] = number_or_null(tail.heading_within_1sigma);
@@ -192,9 +197,16 @@ int run_scenarios(const ScenariosOptions& o) {
     }
   }
   if (estimators.empty()) estimators = {fusion::HostEstimator::kAhrs, fusion::HostEstimator::kThesis};
+  fusion::InRunCalibrationMode in_run{};
+  if (o.in_run == "off") in_run = fusion::InRunCalibrationMode::kOff;
+  else if (o.in_run == "host") in_run = fusion::InRunCalibrationMode::kHost;
+  else {
+    std::fprintf(stderr, "compass-eval scenarios: unknown --in-run-calibration '%s' (off|host)\n", o.in_run.c_str());
+    return 2;
+  }
 
   if (!o.json) print_table_header();
-  ReferenceRuns references;
+  ReferenceRuns references(in_run);
   std::vector<std::vector<Row>> rows(estimators.size());
   int status = 0;
   std::vector<std::pair<const sim::Scenario*, std::uint64_t>> runs;
@@ -205,6 +217,7 @@ int run_scenarios(const ScenariosOptions& o) {
     std::string error;
     ScenarioRunOptions ro;
     ro.seed = seed;
+    ro.in_run_calibration = in_run;
     if (!run_scenario(*s, ro, estimators, traces, error)) {
       std::fprintf(stderr, "compass-eval scenarios: %s\n", error.c_str());
       status = 1;
@@ -222,7 +235,7 @@ int run_scenarios(const ScenariosOptions& o) {
     }
     for (std::size_t i = 0; i < estimators.size(); ++i) {
       if (!o.trace_dir.empty() && !write_trace(o.trace_dir, *s, seed, estimators[i], traces[i])) status = 1;
-      Row row = score_row(*s, seed, estimators[i], traces[i], reference ? &(*reference)[i] : nullptr);
+      Row row = score_row(*s, seed, estimators[i], o.in_run, traces[i], reference ? &(*reference)[i] : nullptr);
       if (o.json) std::printf("%s\n", row.j.dump().c_str());
       else print_table_row(row);
       std::fflush(stdout);
@@ -286,6 +299,10 @@ std::function<int()> setup_scenarios(CLI::App& app) {
   app.add_option("--trace-dir", o->trace_dir,
                  "also write DIR/<scenario>_<seed>_<estimator>.csv: per IMU sample t_s, valid, total_deg, heading_deg, "
                  "inclination_deg, heading_sigma_deg");
+  app.add_option("--in-run-calibration", o->in_run,
+                 "off | host: whether the fusion learns hard and soft iron in the run (as compassd's per-device "
+                 "setting; default host, compassd's default)")
+      ->capture_default_str();
   app.add_flag("--list", o->list, "print the scenarios' names and descriptions, run nothing");
   return [o] { return run_scenarios(*o); };
 }

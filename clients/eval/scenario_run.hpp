@@ -31,6 +31,7 @@ struct ScenarioTrace {
 struct ScenarioRunOptions {
   std::uint64_t seed{0};   // 0: the scenario's own
   bool with_scene{true};   // false: the same run (unit, motion, noise) without its magnets and iron
+  fusion::InRunCalibrationMode in_run_calibration{fusion::HostFusionSettings{}.in_run_calibration};  // compassd's default
 };
 
 // Runs `s` once and feeds every estimator of `estimators` (one trace each, in that order). The

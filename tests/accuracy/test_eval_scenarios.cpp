@@ -143,6 +143,8 @@ TEST(EvalScenarios, SameSeedSameFiguresOtherSeedOtherFigures) {
 TEST(EvalScenarios, RejectsUnknownNamesAndPrintsATableWithoutJson) {
   EXPECT_EQ(run_scenarios("--scenario nosuch 2>/dev/null").status, 2);
   EXPECT_EQ(run_scenarios("--estimator kalman 2>/dev/null").status, 2);
+  EXPECT_EQ(run_scenarios("--in-run-calibration sometimes 2>/dev/null").status, 2);
+  EXPECT_EQ(run_scenarios("--seeds 0 2>/dev/null").status, 2);
   const auto t = compass::test::run_command(std::string(COMPASS_BIN_DIR) +
                                             "/compass-eval scenarios --scenario reference --estimator thesis");
   EXPECT_EQ(t.exit_code, 0);
