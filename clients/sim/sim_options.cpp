@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "compass/version.hpp"
+#include "sim/scenario.hpp"
 
 namespace compass::sim_cli {
 
@@ -99,7 +100,9 @@ std::optional<int> parse_options(int argc, char** argv, Options& o) {
   app.add_option("--devices", o.devices, "devices sim0..simN-1, each with its own seed and sensor errors")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
-  app.add_option("--profile", profile, "motion: static12|dynamic12|stability60|tempsweep|calibration|random")
+  std::string scenario;
+  app.add_option("--profile", profile,
+                 "motion: static12|dynamic12|stability60|tempsweep|calibration|random|thermal|fastbreaks")
       ->check(CLI::Validator(
           [](std::string& s) -> std::string {
             sim::ProfileId id{};
@@ -107,6 +110,15 @@ std::optional<int> parse_options(int argc, char** argv, Options& o) {
           },
           "PROFILE"))
       ->capture_default_str();
+  app.add_option("--scenario", scenario,
+                 "the motion and the magnets/iron of a compass-eval scenario (attached_1cm, still_iron, ...: "
+                 "compass-eval scenarios --list); the units, their seeds and calibration stay this program's")
+      ->check(CLI::Validator(
+          [](std::string& s) -> std::string {
+            return sim::find_scenario(s.c_str()) ? std::string() : "unknown scenario '" + s + "'";
+          },
+          "SCENARIO"))
+      ->excludes("--profile");
   app.add_option("--seed", o.seed, "same arguments and seed give byte-identical output")->capture_default_str();
   app.add_option("--speed", o.speed, "1 = real time, 0 = as fast as possible")->check(finite_in(0, 1000))->capture_default_str();
   app.add_option("--duration", duration_s, "simulated seconds, then exit (default: until killed)")
@@ -147,6 +159,10 @@ std::optional<int> parse_options(int argc, char** argv, Options& o) {
   };
   std::string error;
   sim::parse_profile(profile.c_str(), o.profile);
+  if (const sim::Scenario* sc = scenario.empty() ? nullptr : sim::find_scenario(scenario.c_str())) {
+    o.profile = sc->profile;
+    o.scene = &sc->scene;
+  }
   o.preset = preset == "thesis" ? core::device::Preset::kThesis : core::device::Preset::kMoving;
   if (duration_s >= 0) o.duration_s = duration_s;
   if (!parse_link(link, o, error)) return usage_error(error);

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -181,6 +182,46 @@ TEST(CompassSim, TruthFileHasARowPerImuSample) {
   int rows = 0;
   for (std::string line; std::getline(in, line);) ++rows;
   EXPECT_NEAR(rows, 2 * 224, 30);  // sampling starts after the ≈0.1 s start-up
+}
+
+// --scenario takes a compass-eval scenario's motion and sources: with a magnet attached from
+// power-up the truth's field is the plain run's plus a constant vector in body axes.
+TEST(CompassSim, ScenarioAddsItsMagnetToTheTruthField) {
+  const auto dir = temp_dir("scenario");
+  const std::string with = (dir / "with.csv").string(), without = (dir / "without.csv").string();
+  const std::string common = kSim + " --link stdout --speed 0 --duration 2 --truth ";
+  ASSERT_EQ(run(common + with + " --scenario magnet_4cm_throughout >/dev/null 2>&1").status, 0);
+  ASSERT_EQ(run(common + without + " --profile random >/dev/null 2>&1").status, 0);
+  auto rows = [](const std::string& file) {
+    std::ifstream in(file);
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::vector<double>> out;
+    while (std::getline(in, line)) {
+      std::vector<double> v;
+      std::stringstream ss(line.substr(line.find(',') + 1));  // without the device name
+      for (std::string cell; std::getline(ss, cell, ',');) v.push_back(std::stod(cell));
+      out.push_back(v);
+    }
+    return out;
+  };
+  const auto a = rows(with), b = rows(without);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GT(a.size(), 300u);
+  // Columns after the device: t_true_s, t_dev_us, qw..qz (2..5), ..., mag_x..z_ut (15..17).
+  std::array<double, 3> first{};
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i][2], b[i][2]) << "same motion";
+    for (int k = 0; k < 3; ++k) {
+      const double d = a[i][15 + k] - b[i][15 + k];
+      if (i == 0) first[static_cast<std::size_t>(k)] = d;
+      EXPECT_NEAR(d, first[static_cast<std::size_t>(k)], 1e-4) << "constant in body axes, row " << i;
+    }
+  }
+  const double n = std::sqrt(first[0] * first[0] + first[1] * first[1] + first[2] * first[2]);
+  EXPECT_NEAR(n, 3.35, 0.05) << "the 2e-3 A m2 magnet at 4 cm";
+  EXPECT_EQ(WEXITSTATUS(run(kSim + " --scenario nosuch 2>/dev/null").status), 64);
+  EXPECT_EQ(WEXITSTATUS(run(kSim + " --scenario still_iron --profile random 2>/dev/null").status), 64);
 }
 
 TEST(CompassSim, PtyModeAnnouncesEveryDeviceAndStreams) {
