@@ -170,6 +170,71 @@ void print_table_row(const Row& r) {
               fmt(num("tail_heading_rmse_deg")).c_str(), r.overall.samples);
 }
 
+// The mean of a list of rows of one estimator (the largest window excess, not a mean).
+Row mean_row(fusion::HostEstimator est, const std::vector<Row>& rows) {
+  double total = 0, heading = 0, inclination = 0, within = 0, ns = 0, worst = NAN;
+  std::size_t samples = 0, with_within = 0;
+  for (const Row& r : rows) {
+    total += r.overall.total_rmse_deg;
+    heading += r.overall.heading_rmse_deg;
+    inclination += r.overall.inclination_rmse_deg;
+    if (std::isfinite(r.overall.heading_within_1sigma)) {
+      within += r.overall.heading_within_1sigma;
+      ++with_within;
+    }
+    ns += r.j["ns_per_sample"].get<double>();
+    samples += r.overall.samples;
+    if (std::isfinite(r.worst_excess_deg) && !(r.worst_excess_deg <= worst)) worst = r.worst_excess_deg;
+  }
+  const double n = double(rows.size());
+  Row mean;
+  mean.overall.samples = samples;
+  mean.worst_excess_deg = worst;
+  mean.j = nlohmann::json{{"trial", "mean"},
+                          {"estimator", estimator_name(est)},
+                          {"samples", samples},
+                          {"total_rmse_deg", total / n},
+                          {"heading_rmse_deg", heading / n},
+                          {"inclination_rmse_deg", inclination / n},
+                          {"heading_within_1sigma",
+                           with_within ? number_or_null(within / double(with_within)) : nlohmann::json(nullptr)},
+                          {"ns_per_sample", ns / n},
+                          {"trials", rows.size()},
+                          {"worst_window_excess_deg", number_or_null(worst)}};
+  return mean;
+}
+
+// Names to enums; false (with the message printed) for an unknown one.
+bool parse_choices(const ScenariosOptions& o, std::vector<const sim::Scenario*>& chosen,
+                   std::vector<fusion::HostEstimator>& estimators, fusion::InRunCalibrationMode& in_run) {
+  for (const std::string& name : o.scenarios) {
+    const sim::Scenario* s = sim::find_scenario(name.c_str());
+    if (!s) {
+      std::fprintf(stderr, "compass-eval scenarios: unknown scenario '%s' (--list names them)\n", name.c_str());
+      return false;
+    }
+    chosen.push_back(s);
+  }
+  if (chosen.empty())
+    for (std::uint32_t i = 0; i < sim::scenario_count(); ++i) chosen.push_back(&sim::scenario(i));
+  for (const std::string& e : o.estimators) {
+    if (e == "host") estimators.push_back(fusion::HostEstimator::kAhrs);
+    else if (e == "thesis") estimators.push_back(fusion::HostEstimator::kThesis);
+    else {
+      std::fprintf(stderr, "compass-eval scenarios: unknown estimator '%s' (host|thesis)\n", e.c_str());
+      return false;
+    }
+  }
+  if (estimators.empty()) estimators = {fusion::HostEstimator::kAhrs, fusion::HostEstimator::kThesis};
+  if (o.in_run == "off") in_run = fusion::InRunCalibrationMode::kOff;
+  else if (o.in_run == "host") in_run = fusion::InRunCalibrationMode::kHost;
+  else {
+    std::fprintf(stderr, "compass-eval scenarios: unknown --in-run-calibration '%s' (off|host)\n", o.in_run.c_str());
+    return false;
+  }
+  return true;
+}
+
 int run_scenarios(const ScenariosOptions& o) {
   if (o.list) {
     for (std::uint32_t i = 0; i < sim::scenario_count(); ++i)
@@ -177,33 +242,9 @@ int run_scenarios(const ScenariosOptions& o) {
     return 0;
   }
   std::vector<const sim::Scenario*> chosen;
-  for (const std::string& name : o.scenarios) {
-    const sim::Scenario* s = sim::find_scenario(name.c_str());
-    if (!s) {
-      std::fprintf(stderr, "compass-eval scenarios: unknown scenario '%s' (--list names them)\n", name.c_str());
-      return 2;
-    }
-    chosen.push_back(s);
-  }
-  if (chosen.empty())
-    for (std::uint32_t i = 0; i < sim::scenario_count(); ++i) chosen.push_back(&sim::scenario(i));
   std::vector<fusion::HostEstimator> estimators;
-  for (const std::string& e : o.estimators) {
-    if (e == "host") estimators.push_back(fusion::HostEstimator::kAhrs);
-    else if (e == "thesis") estimators.push_back(fusion::HostEstimator::kThesis);
-    else {
-      std::fprintf(stderr, "compass-eval scenarios: unknown estimator '%s' (host|thesis)\n", e.c_str());
-      return 2;
-    }
-  }
-  if (estimators.empty()) estimators = {fusion::HostEstimator::kAhrs, fusion::HostEstimator::kThesis};
   fusion::InRunCalibrationMode in_run{};
-  if (o.in_run == "off") in_run = fusion::InRunCalibrationMode::kOff;
-  else if (o.in_run == "host") in_run = fusion::InRunCalibrationMode::kHost;
-  else {
-    std::fprintf(stderr, "compass-eval scenarios: unknown --in-run-calibration '%s' (off|host)\n", o.in_run.c_str());
-    return 2;
-  }
+  if (!parse_choices(o, chosen, estimators, in_run)) return 2;
 
   if (!o.json) print_table_header();
   ReferenceRuns references(in_run);
@@ -244,35 +285,7 @@ int run_scenarios(const ScenariosOptions& o) {
   }
   for (std::size_t i = 0; i < estimators.size(); ++i) {
     if (rows[i].empty()) continue;
-    double total = 0, heading = 0, inclination = 0, within = 0, ns = 0, worst = NAN;
-    std::size_t samples = 0, with_within = 0;
-    for (const Row& r : rows[i]) {
-      total += r.overall.total_rmse_deg;
-      heading += r.overall.heading_rmse_deg;
-      inclination += r.overall.inclination_rmse_deg;
-      if (std::isfinite(r.overall.heading_within_1sigma)) {
-        within += r.overall.heading_within_1sigma;
-        ++with_within;
-      }
-      ns += r.j["ns_per_sample"].get<double>();
-      samples += r.overall.samples;
-      if (std::isfinite(r.worst_excess_deg) && !(r.worst_excess_deg <= worst)) worst = r.worst_excess_deg;
-    }
-    const double n = double(rows[i].size());
-    Row mean;
-    mean.overall.samples = samples;
-    mean.worst_excess_deg = worst;
-    mean.j = nlohmann::json{{"trial", "mean"},
-                            {"estimator", estimator_name(estimators[i])},
-                            {"samples", samples},
-                            {"total_rmse_deg", total / n},
-                            {"heading_rmse_deg", heading / n},
-                            {"inclination_rmse_deg", inclination / n},
-                            {"heading_within_1sigma", with_within ? number_or_null(within / double(with_within))
-                                                                  : nlohmann::json(nullptr)},
-                            {"ns_per_sample", ns / n},
-                            {"trials", rows[i].size()},
-                            {"worst_window_excess_deg", number_or_null(worst)}};
+    const Row mean = mean_row(estimators[i], rows[i]);
     if (o.json) std::printf("%s\n", mean.j.dump().c_str());
     else print_table_row(mean);
   }
