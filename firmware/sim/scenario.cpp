@@ -63,7 +63,7 @@ DisturbanceSource attached_iron() {
 // away at 120 s; windows at 70..100 s and 150..180 s.
 constexpr double kStillOn_s = 40.0, kStillOff_s = 120.0, kStillRun_s = 180.0;
 
-// 0.3 A·m² (a 6 mm NdFeB cube) 15 cm to the east-north-east, a little below: ≈ 9 µT at the compass.
+// 0.3 A·m² (a 7 mm NdFeB cube) 15 cm to the east-north-east, a little below: 10 µT at the compass.
 DisturbanceSource world_magnet() {
   DisturbanceSource s;
   s.kind = SourceKind::kMagnet;
@@ -90,7 +90,7 @@ DisturbanceSource world_iron() {
   return s;
 }
 
-// The same magnet on the table 20 cm away while the compass tumbles in place beside it (≈ 4 µT,
+// The same magnet on the table 20 cm away while the compass tumbles in place beside it (4.9 µT,
 // fixed in the world): from 60 s to 150 s, as the attach runs.
 DisturbanceSource world_magnet_beside_tumbling() {
   DisturbanceSource s = world_magnet();
