@@ -9,6 +9,8 @@
 #include "table_view.hpp"
 #include "terminal.hpp"
 
+#include "compass/version.hpp"
+
 #include <CLI/CLI.hpp>
 
 #include <unistd.h>

@@ -19,8 +19,8 @@ add_custom_command(
 add_library(compass_web STATIC fleet.cpp metrics.cpp wire.cpp commands.cpp server.cpp
             ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp)
 target_include_directories(compass_web PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(compass_web PUBLIC compass_bridge spdlog::spdlog nlohmann_json::nlohmann_json Boost::headers)
-target_compile_definitions(compass_web PUBLIC COMPASS_VERSION="${PROJECT_VERSION}")
+target_link_libraries(compass_web PUBLIC compass_bridge compass_fleet_readers spdlog::spdlog nlohmann_json::nlohmann_json Boost::headers
+                      compass_version)
 compass_warnings(compass_web)
 
 add_executable(compass-web main.cpp)

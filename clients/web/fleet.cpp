@@ -1,49 +1,31 @@
 #include "clients/web/fleet.hpp"
 
-#include "bridge/qos_profiles.hpp"
-
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
 
 namespace compass::web {
 
-namespace qp = bridge::qos_profiles;
-
 namespace {
 // Series stream slots in DeviceView::series_last_us.
 enum Stream { kAttitudeDevice, kAttitudeHost, kImu, kMag, kEnv };
-
-// The telemetry readers hold more than the writers' keep-last 8: the loop drains them at its
-// own pace, and a burst between two drains must not be lost for the charts.
-dds::Qos telemetry_reader() {
-  dds::Qos q = qp::telemetry_reader();
-  q.keep_last(64);
-  return q;
-}
 }  // namespace
 
 Fleet::Fleet(bridge::BridgeDomain& domain, boost::asio::io_context& io, FleetSettings settings)
     : domain_(domain),
       settings_(settings),
-      attitude_(domain.participant(), domain.attitude(), telemetry_reader()),
-      imu_(domain.participant(), domain.raw_imu(), telemetry_reader()),
-      mag_(domain.participant(), domain.raw_mag(), telemetry_reader()),
-      env_(domain.participant(), domain.environment(), telemetry_reader()),
-      status_(domain.participant(), domain.device_status(), qp::state_reader()),
-      info_(domain.participant(), domain.device_info(), qp::state_reader()),
-      calibration_(domain.participant(), domain.calibration(), qp::state_reader()) {
+      readers_(domain) {
   auto ex = io.get_executor();
   auto listen = [&](dds_entity_t reader, void (Fleet::*drain)()) {
     listeners_.push_back(std::make_unique<dds::AsioReaderListener>(reader, ex, [this, drain] { (this->*drain)(); }));
   };
-  listen(attitude_.handle(), &Fleet::drain_attitude);
-  listen(imu_.handle(), &Fleet::drain_imu);
-  listen(mag_.handle(), &Fleet::drain_mag);
-  listen(env_.handle(), &Fleet::drain_env);
-  listen(status_.handle(), &Fleet::drain_status);
-  listen(info_.handle(), &Fleet::drain_info);
-  listen(calibration_.handle(), &Fleet::drain_calibration);
+  listen(readers_.attitude.handle(), &Fleet::drain_attitude);
+  listen(readers_.imu.handle(), &Fleet::drain_imu);
+  listen(readers_.mag.handle(), &Fleet::drain_mag);
+  listen(readers_.environment.handle(), &Fleet::drain_env);
+  listen(readers_.status.handle(), &Fleet::drain_status);
+  listen(readers_.info.handle(), &Fleet::drain_info);
+  listen(readers_.calibration.handle(), &Fleet::drain_calibration);
   // Samples that arrived before the listeners were set raise no new notification: take them now.
   boost::asio::post(ex, [this] {
     drain_status();
@@ -83,58 +65,53 @@ bool Fleet::due(DeviceView& v, int stream, uint64_t device_time_us) {
   return true;
 }
 
-void Fleet::drain_attitude() {
+// Every telemetry topic: the newest sample on its device (place() stores it and names the series
+// stream), and for a watched device one sample per series period.
+template <class T, class Place>
+void Fleet::drain_telemetry(dds::Reader<T>& reader, std::vector<T> SeriesBuffer::*series, Place place) {
   const auto now = std::chrono::steady_clock::now();
-  attitude_.take_each([&](const compass_msg_Attitude& s, const dds_sample_info_t& info) {
+  reader.take_each([&](const T& s, const dds_sample_info_t& info) {
     if (!info.valid_data) return;
     DeviceView& v = view(s.device_id);
-    (s.source == compass_msg_HOST ? v.host : v.device) = s;
+    const int stream = place(v, s);
     v.last_sample = now;
     v.has_sample = true;
-    if (due(v, s.source == compass_msg_HOST ? kAttitudeHost : kAttitudeDevice, s.device_time_us))
-      v.series.attitude.push_back(s);
+    if (due(v, stream, s.device_time_us)) (v.series.*series).push_back(s);
+  });
+}
+
+void Fleet::drain_attitude() {
+  drain_telemetry(readers_.attitude, &SeriesBuffer::attitude, [](DeviceView& v, const compass_msg_Attitude& s) {
+    const bool host = s.source == compass_msg_HOST;
+    (host ? v.host : v.device) = s;
+    return host ? kAttitudeHost : kAttitudeDevice;
   });
 }
 
 void Fleet::drain_imu() {
-  const auto now = std::chrono::steady_clock::now();
-  imu_.take_each([&](const compass_msg_RawImu& s, const dds_sample_info_t& info) {
-    if (!info.valid_data) return;
-    DeviceView& v = view(s.device_id);
+  drain_telemetry(readers_.imu, &SeriesBuffer::imu, [](DeviceView& v, const compass_msg_RawImu& s) {
     v.imu = s;
-    v.last_sample = now;
-    v.has_sample = true;
-    if (due(v, kImu, s.device_time_us)) v.series.imu.push_back(s);
+    return kImu;
   });
 }
 
 void Fleet::drain_mag() {
-  const auto now = std::chrono::steady_clock::now();
-  mag_.take_each([&](const compass_msg_RawMag& s, const dds_sample_info_t& info) {
-    if (!info.valid_data) return;
-    DeviceView& v = view(s.device_id);
+  drain_telemetry(readers_.mag, &SeriesBuffer::mag, [](DeviceView& v, const compass_msg_RawMag& s) {
     v.mag = s;
-    v.last_sample = now;
-    v.has_sample = true;
-    if (due(v, kMag, s.device_time_us)) v.series.mag.push_back(s);
+    return kMag;
   });
 }
 
 void Fleet::drain_env() {
-  const auto now = std::chrono::steady_clock::now();
-  env_.take_each([&](const compass_msg_Environment& s, const dds_sample_info_t& info) {
-    if (!info.valid_data) return;
-    DeviceView& v = view(s.device_id);
+  drain_telemetry(readers_.environment, &SeriesBuffer::env, [](DeviceView& v, const compass_msg_Environment& s) {
     v.env = s;
-    v.last_sample = now;
-    v.has_sample = true;
-    if (due(v, kEnv, s.device_time_us)) v.series.env.push_back(s);
+    return kEnv;
   });
 }
 
 void Fleet::drain_status() {
   std::vector<std::string> went;
-  status_.take_each([&](const compass_msg_DeviceStatus& s, const dds_sample_info_t& info) {
+  readers_.status.take_each([&](const compass_msg_DeviceStatus& s, const dds_sample_info_t& info) {
     if (info.valid_data) {
       DeviceView& v = view(s.device_id);
       v.status = s;
@@ -147,23 +124,20 @@ void Fleet::drain_status() {
   for (const auto& id : went) remove(id);
 }
 
-void Fleet::drain_info() {
-  info_.take_each([&](const compass_msg_DeviceInfo& s, const dds_sample_info_t& info) {
+// A state topic other than the status: the newest sample on its device.
+template <class T>
+void Fleet::drain_state(dds::Reader<T>& reader, std::optional<T> DeviceView::*newest) {
+  reader.take_each([&](const T& s, const dds_sample_info_t& info) {
     if (!info.valid_data) return;
     DeviceView& v = view(s.device_id);
-    v.info = s;
+    v.*newest = s;
     ++v.state_version;
   });
 }
 
-void Fleet::drain_calibration() {
-  calibration_.take_each([&](const compass_msg_Calibration& s, const dds_sample_info_t& info) {
-    if (!info.valid_data) return;
-    DeviceView& v = view(s.device_id);
-    v.calibration = s;
-    ++v.state_version;
-  });
-}
+void Fleet::drain_info() { drain_state(readers_.info, &DeviceView::info); }
+
+void Fleet::drain_calibration() { drain_state(readers_.calibration, &DeviceView::calibration); }
 
 void Fleet::remove(const std::string& id) {
   if (devices_.erase(id) == 0) return;

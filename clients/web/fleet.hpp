@@ -7,6 +7,7 @@
 #include "bridge/bridge_domain.hpp"
 #include "bridge/dds/asio_listener.hpp"
 #include "bridge/dds/reader.hpp"
+#include "clients/fleet_readers/fleet_readers.hpp"
 
 #include <boost/asio/io_context.hpp>
 
@@ -80,10 +81,14 @@ class Fleet {
 
  private:
   DeviceView& view(const char* id);
+  template <class T, class Place>
+  void drain_telemetry(dds::Reader<T>& reader, std::vector<T> SeriesBuffer::*series, Place place);
   void drain_attitude();
   void drain_imu();
   void drain_mag();
   void drain_env();
+  template <class T>
+  void drain_state(dds::Reader<T>& reader, std::optional<T> DeviceView::*newest);
   void drain_status();
   void drain_info();
   void drain_calibration();
@@ -92,13 +97,7 @@ class Fleet {
 
   bridge::BridgeDomain& domain_;
   FleetSettings settings_;
-  dds::Reader<compass_msg_Attitude> attitude_;
-  dds::Reader<compass_msg_RawImu> imu_;
-  dds::Reader<compass_msg_RawMag> mag_;
-  dds::Reader<compass_msg_Environment> env_;
-  dds::Reader<compass_msg_DeviceStatus> status_;
-  dds::Reader<compass_msg_DeviceInfo> info_;
-  dds::Reader<compass_msg_Calibration> calibration_;
+  fleet::FleetReaders readers_;
   std::map<std::string, DeviceView> devices_;
   std::map<std::string, int> watched_;
   std::vector<std::string> gone_;

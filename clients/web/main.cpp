@@ -6,6 +6,7 @@
 #include "clients/web/commands.hpp"
 #include "clients/web/fleet.hpp"
 #include "clients/web/server.hpp"
+#include "compass/version.hpp"
 
 #include <CLI/CLI.hpp>
 #include <boost/asio/signal_set.hpp>

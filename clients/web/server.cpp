@@ -3,6 +3,7 @@
 #include "clients/web/assets.hpp"
 #include "clients/web/metrics.hpp"
 #include "clients/web/wire.hpp"
+#include "compass/version.hpp"
 
 #include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>

@@ -1,6 +1,7 @@
 #include "clients/web/wire.hpp"
 
 #include "bridge/sample_format.hpp"
+#include "compass/version.hpp"
 
 #include <charconv>
 #include <cmath>

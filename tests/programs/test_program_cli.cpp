@@ -2,33 +2,17 @@
 // --help succeeds and names it, and (with help2man) its man page was made.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "compass/version.hpp"
+#include "run_command.hpp"
 
 namespace {
-struct Result {
-  int status;
-  std::string out;
-};
 
-Result run(const std::string& cmd) {
-  Result r{-1, {}};
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  for (std::size_t n; (n = std::fread(buf.data(), 1, buf.size(), p)) > 0;) r.out.append(buf.data(), n);
-  const int st = ::pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using compass::test::run_command;
 
 std::vector<std::string> split(const std::string& text) {
   std::vector<std::string> out;
@@ -45,16 +29,16 @@ std::vector<std::string> programs() { return split(COMPASS_PROGRAMS); }
 TEST(ProgramCli, EveryProgramPrintsTheProjectVersion) {
   ASSERT_GE(programs().size(), 5u) << COMPASS_PROGRAMS;
   for (const std::string& p : programs()) {
-    const Result r = run(std::string(COMPASS_BIN_DIR) + "/" + p + " --version 2>&1");
-    EXPECT_EQ(r.status, 0) << p;
+    const auto r = run_command(std::string(COMPASS_BIN_DIR) + "/" + p + " --version 2>&1");
+    EXPECT_EQ(r.exit_code, 0) << p;
     EXPECT_EQ(r.out, p + " " + COMPASS_VERSION + "\n") << p;
   }
 }
 
 TEST(ProgramCli, EveryProgramHasHelp) {
   for (const std::string& p : programs()) {
-    const Result r = run(std::string(COMPASS_BIN_DIR) + "/" + p + " --help 2>&1");
-    EXPECT_EQ(r.status, 0) << p << "\n" << r.out;
+    const auto r = run_command(std::string(COMPASS_BIN_DIR) + "/" + p + " --help 2>&1");
+    EXPECT_EQ(r.exit_code, 0) << p << "\n" << r.out;
     EXPECT_NE(r.out.find("Usage:"), std::string::npos) << p << "\n" << r.out;
     EXPECT_NE(r.out.find(p), std::string::npos) << p << "\n" << r.out;
   }

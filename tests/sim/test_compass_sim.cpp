@@ -6,7 +6,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -132,8 +131,8 @@ TEST(CompassSim, UnplugWindowRemovesThePtyAndAnnouncesItAgain) {
   const auto dir = temp_dir("unplug_pty");
   const std::string cmd = kSim + " --link pty --devices 2 --speed 1 --duration 4 --unplug 1:0.5:1.5 --pty-dir " +
                           dir.string() + " 2>/dev/null";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
+  compass::test::RunningCommand sim(cmd);
+  ASSERT_TRUE(sim.started());
   const auto link = dir / "sim1";
   const auto wait_for = [&](bool present) {
     const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
@@ -148,9 +147,8 @@ TEST(CompassSim, UnplugWindowRemovesThePtyAndAnnouncesItAgain) {
   EXPECT_TRUE(std::filesystem::is_symlink(dir / "sim0"));  // the other device stays
   EXPECT_TRUE(wait_for(true));   // back at 2 s
   std::vector<std::string> devices;
-  std::array<char, 512> line{};
-  while (std::fgets(line.data(), line.size(), p)) devices.push_back(nlohmann::json::parse(line.data())["device"]);
-  ::pclose(p);
+  while (const auto line = sim.read_line()) devices.push_back(nlohmann::json::parse(*line)["device"]);
+  sim.wait();
   EXPECT_EQ(devices, (std::vector<std::string>{"sim0", "sim1", "sim1"}));
 }
 
@@ -186,11 +184,14 @@ TEST(CompassSim, TruthFileHasARowPerImuSample) {
 TEST(CompassSim, PtyModeAnnouncesEveryDeviceAndStreams) {
   const auto dir = temp_dir("pty");
   const std::string cmd = kSim + " --link pty --devices 3 --speed 1 --duration 2 --pty-dir " + dir.string() + " 2>/dev/null";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
+  compass::test::RunningCommand sim(cmd);
+  ASSERT_TRUE(sim.started());
   std::vector<nlohmann::json> announced;
-  std::array<char, 512> line{};
-  for (int i = 0; i < 3 && std::fgets(line.data(), line.size(), p); ++i) announced.push_back(nlohmann::json::parse(line.data()));
+  for (int i = 0; i < 3; ++i) {
+    const auto line = sim.read_line();
+    if (!line) break;
+    announced.push_back(nlohmann::json::parse(*line));
+  }
   ASSERT_EQ(announced.size(), 3u);
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(announced[i]["device"], "sim" + std::to_string(i));
@@ -201,7 +202,7 @@ TEST(CompassSim, PtyModeAnnouncesEveryDeviceAndStreams) {
   // Read sim1's line for a second through its symlink and decode it.
   const std::string bin = (dir / "pty.bin").string(), jsonl = (dir / "pty.jsonl").string();
   run("timeout 1 cat " + announced[1]["link"].get<std::string>() + " >" + bin);
-  ::pclose(p);
+  sim.wait();
   const nlohmann::json c = decode_counters(bin, jsonl);
   EXPECT_GT(c["frames_ok"].get<int>(), 200);
   EXPECT_EQ(c["crc_errors"], 0);
@@ -254,11 +255,11 @@ void read_for(int fd, double seconds, std::string& out) {
 
 TEST(CompassSim, CommandsOnThePtyAreAnsweredByTheFirmware) {
   const auto dir = temp_dir("cmd");
-  FILE* p = ::popen((kSim + " --link pty --speed 1 --duration 2.5 --pty-dir " + dir.string() + " 2>/dev/null").c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::array<char, 512> line{};
-  ASSERT_NE(std::fgets(line.data(), line.size(), p), nullptr);
-  const auto announced = nlohmann::json::parse(line.data());
+  compass::test::RunningCommand sim(kSim + " --link pty --speed 1 --duration 2.5 --pty-dir " + dir.string() + " 2>/dev/null");
+  ASSERT_TRUE(sim.started());
+  const auto line = sim.read_line();
+  ASSERT_TRUE(line.has_value());
+  const auto announced = nlohmann::json::parse(*line);
   const int fd = ::open(announced["pty"].get<std::string>().c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
   ASSERT_GE(fd, 0);
   termios t{};
@@ -278,7 +279,7 @@ TEST(CompassSim, CommandsOnThePtyAreAnsweredByTheFirmware) {
   rx.clear();
   read_for(fd, 1.2, rx);
   ::close(fd);
-  ::pclose(p);
+  sim.wait();
   compass::protocol::Decoder dec;
   int acks = 0, info_replies = 0, imu = 0;
   bool after_ack = false;
@@ -299,14 +300,14 @@ TEST(CompassSim, CommandsOnThePtyAreAnsweredByTheFirmware) {
 
 TEST(CompassSim, TcpServesTheDeviceOnLoopback) {
   const int port = 20000 + ::getpid() % 20000;
-  FILE* p = ::popen((kSim + " --link tcp:" + std::to_string(port) + " --speed 1 --duration 2 2>/dev/null").c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::array<char, 512> line{};
-  ASSERT_NE(std::fgets(line.data(), line.size(), p), nullptr);
-  const auto announced = nlohmann::json::parse(line.data());
+  compass::test::RunningCommand sim(kSim + " --link tcp:" + std::to_string(port) + " --speed 1 --duration 2 2>/dev/null");
+  ASSERT_TRUE(sim.started());
+  const auto line = sim.read_line();
+  ASSERT_TRUE(line.has_value());
+  const auto announced = nlohmann::json::parse(*line);
   EXPECT_EQ(announced["tcp"], "127.0.0.1:" + std::to_string(port));
   const RunResult r = run("timeout 1 bash -c 'exec 3<>/dev/tcp/127.0.0.1/" + std::to_string(port) + "; cat <&3' 2>/dev/null");
-  ::pclose(p);
+  sim.wait();
   compass::protocol::Decoder dec;
   int frames = 0;
   dec.feed(reinterpret_cast<const std::uint8_t*>(r.out.data()), r.out.size(), [&](const auto&) { ++frames; });
