@@ -51,7 +51,9 @@ struct ModelSink {
 
 struct DdsFeed::Readers {
   explicit Readers(dds_domainid_t domain)
-      : domain_(bridge::BridgeDomainSettings{.domain_id = domain, .cyclone_config = {}}), fleet(domain_), waitset(domain_.participant()) {
+      : domain_(bridge::BridgeDomainSettings{.domain_id = domain, .cyclone_config = {}}),
+        fleet(domain_),
+        waitset(domain_.participant()) {
     dds_attach_t id = 0;
     for (dds_entity_t r : fleet.handles()) waitset.attach_reader(r, id++);
   }

@@ -39,11 +39,7 @@ class Subscriber {
  public:
   // `domain`: a domain of the test's own (DDS_DOMAIN_DEFAULT: the profile's, 0).
   explicit Subscriber(dds_domainid_t domain = DDS_DOMAIN_DEFAULT)
-      : domain_([&] {
-          bridge::BridgeDomainSettings s;
-          s.domain_id = domain;
-          return s;
-        }()),
+      : domain_(bridge::BridgeDomainSettings{.domain_id = domain, .cyclone_config = {}}),
         imu_(domain_.participant(), domain_.raw_imu(), deep_telemetry_reader()),
         attitude_(domain_.participant(), domain_.attitude(), deep_telemetry_reader()),
         status_(domain_.participant(), domain_.device_status(), bridge::qos_profiles::state_reader()),
@@ -85,6 +81,9 @@ class Subscriber {
   std::map<std::string, compass_msg_DeviceInfo> info;
   std::set<std::string> gone;
   std::map<std::string, dds_instance_state_t> instance_state;  // of the device_status instance
+
+  // For a test's further readers and writers on the same participant.
+  const bridge::BridgeDomain& domain() const { return domain_; }
 
  private:
   bridge::BridgeDomain domain_;

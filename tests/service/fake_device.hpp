@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "protocol/codec.hpp"
+#include "pty_pair.hpp"
 #include "core/estimator.hpp"
 
 namespace compass::test {
@@ -160,6 +161,13 @@ class FakeDevice {
   std::uint16_t seq_ = 0;
   bool first_ = true;
   bool stopped_ = false;
+};
+
+// A fake compass on the master side of a pty of its own; the daemon opens pty.slave_path().
+struct PtyDevice {
+  explicit PtyDevice(boost::asio::io_context& io) : dev(io, pty.master()) {}
+  PtyPair pty;
+  FakeDevice dev;
 };
 
 }  // namespace compass::test

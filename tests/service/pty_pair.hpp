@@ -8,7 +8,9 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <memory>
 #include <string>
+#include <utility>
 
 namespace compass::test {
 
@@ -63,5 +65,18 @@ inline void point_link(const std::string& link, const std::string& target) {
   std::filesystem::create_symlink(target, tmp);
   std::filesystem::rename(tmp, link);
 }
+
+// A pty behind a symlink of its own, as a compass behind udev's by-id link: unplug() closes the
+// pty (the daemon's side reads EIO), replug() puts a new one behind the same link.
+struct LinkedPty {
+  explicit LinkedPty(std::string link_path) : path(std::move(link_path)) { replug(); }
+  void unplug() { pty.reset(); }
+  void replug() {
+    pty = std::make_unique<PtyPair>();
+    point_link(path, pty->slave_path());
+  }
+  std::string path;
+  std::unique_ptr<PtyPair> pty;
+};
 
 }  // namespace compass::test

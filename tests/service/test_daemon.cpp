@@ -18,11 +18,14 @@
 #include "bridge/qos_profiles.hpp"
 #include "fake_device.hpp"
 #include "pty_pair.hpp"
+#include "run_io.hpp"
+#include "../bridge/loopback_env.hpp"
+#include "../integration/subscriber.hpp"
 #include "service/daemon.hpp"
 
 using namespace compass::service;
-using compass::test::FakeDevice;
-using compass::test::PtyPair;
+using compass::test::PtyDevice;
+using compass::test::run_until;
 namespace asio = boost::asio;
 namespace qp = compass::bridge::qos_profiles;
 using namespace std::chrono_literals;
@@ -30,22 +33,6 @@ using namespace std::chrono_literals;
 namespace {
 // Device ids carry the pid: other work trees may run these tests on the same loopback domain.
 const std::string kHost = "testhost" + std::to_string(getpid());
-
-bool run_until(asio::io_context& io, const std::function<bool()>& done, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (!done()) {
-    if (std::chrono::steady_clock::now() > end) return false;
-    io.restart();
-    io.run_for(10ms);
-  }
-  return true;
-}
-
-struct Sim {
-  Sim(asio::io_context& io) : dev(io, pty.master()) {}
-  PtyPair pty;
-  FakeDevice dev;
-};
 
 DeviceConfig device(const std::string& name, const std::string& port) {
   DeviceConfig d;
@@ -56,61 +43,23 @@ DeviceConfig device(const std::string& name, const std::string& port) {
   return d;
 }
 
-// A subscriber in its own participant.
-struct Subscriber {
-  Subscriber()
-      : domain(),
-        imu(domain.participant(), domain.raw_imu(), qp::telemetry_reader()),
-        attitude(domain.participant(), domain.attitude(), qp::telemetry_reader()),
-        status(domain.participant(), domain.device_status(), qp::state_reader()),
-        replies(domain.participant(), domain.command_reply(), qp::command_reader()),
-        requests(domain.participant(), domain.command_request(), qp::command_writer()) {}
-  compass::bridge::BridgeDomain domain;
-  compass::dds::Reader<compass_msg_RawImu> imu;
-  compass::dds::Reader<compass_msg_Attitude> attitude;
-  compass::dds::Reader<compass_msg_DeviceStatus> status;
-  compass::dds::Reader<compass_msg_CommandReply> replies;
-  compass::dds::Writer<compass_msg_CommandRequest> requests;
-
-  std::map<std::string, compass_msg_DeviceStatus> last_status;
-  std::map<std::string, std::vector<compass_msg_RawImu>> imus;
-  std::map<std::string, compass_msg_Attitude> last_host, last_device;
-  std::set<std::string> gone;  // device_status instances no longer alive
-  void poll() {
-    for (auto& s : imu.take()) {
-      if (s.info.valid_data) imus[s.data.device_id].push_back(s.data);
-    }
-    for (auto& s : attitude.take()) {
-      if (!s.info.valid_data) continue;
-      (s.data.source == compass_msg_HOST ? last_host : last_device)[s.data.device_id] = s.data;
-    }
-    for (auto& s : status.take()) {
-      if (s.info.valid_data) {
-        last_status[s.data.device_id] = s.data;
-        gone.erase(s.data.device_id);
-      } else if (s.info.instance_state != DDS_IST_ALIVE) {
-        gone.insert(s.data.device_id);
-      }
-    }
-  }
-  bool streaming(const std::string& id) {
-    poll();
-    auto it = last_status.find(id);
-    return it != last_status.end() && it->second.link_state == compass_msg_STREAMING;
-  }
+// The integration tests' subscriber (its own participant) and the command topics.
+struct Subscriber : compass::test::Subscriber {
+  compass::dds::Reader<compass_msg_CommandReply> replies{domain().participant(), domain().command_reply(),
+                                                         qp::command_reader()};
+  compass::dds::Writer<compass_msg_CommandRequest> requests{domain().participant(), domain().command_request(),
+                                                            qp::command_writer()};
 };
 
 class DaemonTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    setenv("CYCLONEDDS_URI", "file://" COMPASS_SOURCE_DIR "/deploy/cyclonedds/loopback.xml", 1);
-  }
+  static void SetUpTestSuite() { compass::test::use_loopback_dds(); }
 };
 }  // namespace
 
 TEST_F(DaemonTest, DevicesAppearWithValuesAndReloadAddsAndRemoves) {
   asio::io_context io;
-  Sim a(io), b(io), c(io);
+  PtyDevice a(io), b(io), c(io);
   a.dev.stream(10ms);
   b.dev.stream(10ms);
   c.dev.stream(10ms);
@@ -129,30 +78,30 @@ TEST_F(DaemonTest, DevicesAppearWithValuesAndReloadAddsAndRemoves) {
       << daemon.status_text();
   ASSERT_TRUE(run_until(io, [&] { sub.poll(); return sub.imus[kHost + "/a"].size() > 100 && sub.imus[kHost + "/b"].size() > 100; }, 5s));
   for (const auto& s : sub.imus[kHost + "/a"]) {
-    EXPECT_NEAR(s.accel_m_s2[2], 9.80665, 1e-3);
-    EXPECT_NEAR(s.accel_m_s2[0], 0.0, 1e-9);
-    EXPECT_GT(s.sample_time_ns, 0);
-    EXPECT_LT(std::llabs(s.sample_time_ns - s.host_receive_time_ns), 50'000'000);
+    EXPECT_NEAR(s.sample.accel_m_s2[2], 9.80665, 1e-3);
+    EXPECT_NEAR(s.sample.accel_m_s2[0], 0.0, 1e-9);
+    EXPECT_GT(s.sample.sample_time_ns, 0);
+    EXPECT_LT(std::llabs(s.sample.sample_time_ns - s.sample.host_receive_time_ns), 50'000'000);
   }
   // frame_seq never goes backwards and the link saw no gaps.
   const auto& imus = sub.imus[kHost + "/a"];
-  for (std::size_t i = 1; i < imus.size(); ++i) EXPECT_NE(imus[i].frame_seq, imus[i - 1].frame_seq);
-  ASSERT_TRUE(run_until(io, [&] { sub.poll(); return sub.last_status[kHost + "/a"].frames_ok > 200; }, 3s));
-  EXPECT_EQ(sub.last_status[kHost + "/a"].sequence_gaps, 0u);
-  EXPECT_EQ(sub.last_status[kHost + "/a"].crc_errors, 0u);
-  EXPECT_GT(sub.last_status[kHost + "/a"].link_load, 0.0);
+  for (std::size_t i = 1; i < imus.size(); ++i) EXPECT_NE(imus[i].sample.frame_seq, imus[i - 1].sample.frame_seq);
+  ASSERT_TRUE(run_until(io, [&] { sub.poll(); return sub.status[kHost + "/a"].frames_ok > 200; }, 3s));
+  EXPECT_EQ(sub.status[kHost + "/a"].sequence_gaps, 0u);
+  EXPECT_EQ(sub.status[kHost + "/a"].crc_errors, 0u);
+  EXPECT_GT(sub.status[kHost + "/a"].link_load, 0.0);
 
   // Host fusion runs and agrees with the device (both say: flat, heading 0).
-  ASSERT_TRUE(run_until(io, [&] { sub.poll(); return sub.last_host.count(kHost + "/a") && sub.last_device.count(kHost + "/a"); }, 3s));
-  ASSERT_TRUE(run_until(io, [&] { sub.poll(); return std::isfinite(sub.last_status[kHost + "/a"].divergence_deg) && sub.last_status[kHost + "/a"].divergence_deg < 5.0; }, 5s))
-      << "divergence " << sub.last_status[kHost + "/a"].divergence_deg << " host heading " << sub.last_host[kHost + "/a"].heading_magnetic_deg;
-  EXPECT_FALSE(sub.last_status[kHost + "/a"].divergence_warning);
+  ASSERT_TRUE(run_until(io, [&] { sub.poll(); return sub.host.count(kHost + "/a") && sub.device.count(kHost + "/a"); }, 3s));
+  ASSERT_TRUE(run_until(io, [&] { sub.poll(); return std::isfinite(sub.status[kHost + "/a"].divergence_deg) && sub.status[kHost + "/a"].divergence_deg < 5.0; }, 5s))
+      << "divergence " << sub.status[kHost + "/a"].divergence_deg << " host heading " << sub.host[kHost + "/a"].back().heading_magnetic_deg;
+  EXPECT_FALSE(sub.status[kHost + "/a"].divergence_warning);
   // The device now claims to face east: the host disagrees by 90°, the warning follows after hold_s.
   a.dev.device_q[0] = static_cast<std::int16_t>(16384 * std::cos(M_PI / 4));
   a.dev.device_q[3] = static_cast<std::int16_t>(-16384 * std::sin(M_PI / 4));
-  ASSERT_TRUE(run_until(io, [&] { sub.poll(); return sub.last_status[kHost + "/a"].divergence_warning; }, 4s));
-  EXPECT_NEAR(sub.last_status[kHost + "/a"].divergence_deg, 90.0, 5.0);
-  EXPECT_TRUE(sub.last_device[kHost + "/a"].flags & compass_msg_ATTITUDE_DIVERGENCE);
+  ASSERT_TRUE(run_until(io, [&] { sub.poll(); return sub.status[kHost + "/a"].divergence_warning; }, 4s));
+  EXPECT_NEAR(sub.status[kHost + "/a"].divergence_deg, 90.0, 5.0);
+  EXPECT_TRUE(sub.device[kHost + "/a"].back().flags & compass_msg_ATTITUDE_DIVERGENCE);
 
   // Reload: b goes, c comes; a keeps streaming with no gap.
   const std::size_t a_before = sub.imus[kHost + "/a"].size();
@@ -162,8 +111,8 @@ TEST_F(DaemonTest, DevicesAppearWithValuesAndReloadAddsAndRemoves) {
   EXPECT_EQ(daemon.device_count(), 2u);
   ASSERT_TRUE(run_until(io, [&] { sub.poll(); return sub.gone.count(kHost + "/b") && sub.streaming(kHost + "/c"); }, 5s));
   ASSERT_TRUE(run_until(io, [&] { sub.poll(); return sub.imus[kHost + "/a"].size() > a_before + 100; }, 3s));
-  EXPECT_EQ(sub.last_status[kHost + "/a"].reconnects, 0u) << "a must not have been touched by the reload";
-  EXPECT_EQ(sub.last_status[kHost + "/a"].sequence_gaps, 0u);
+  EXPECT_EQ(sub.status[kHost + "/a"].reconnects, 0u) << "a must not have been touched by the reload";
+  EXPECT_EQ(sub.status[kHost + "/a"].sequence_gaps, 0u);
 
   // Clean stop: every instance is unregistered.
   daemon.stop();
@@ -172,7 +121,7 @@ TEST_F(DaemonTest, DevicesAppearWithValuesAndReloadAddsAndRemoves) {
 
 TEST_F(DaemonTest, CommandsAreForwardedAndAnswered) {
   asio::io_context io;
-  Sim a(io);
+  PtyDevice a(io);
   a.dev.stream(10ms);
   a.dev.nack_types.insert(compass::protocol::MessageType::kSaveParams);
   Config cfg;
@@ -248,7 +197,7 @@ TEST_F(DaemonTest, CommandsAreForwardedAndAnswered) {
 
 TEST_F(DaemonTest, CommandsDisabledByDefaultAndDuplicateIdsReported) {
   asio::io_context io;
-  Sim a(io), b(io);
+  PtyDevice a(io), b(io);
   a.dev.stream(10ms);
   b.dev.stream(10ms);
   Config cfg1, cfg2;

@@ -9,30 +9,20 @@
 
 #include "fake_device.hpp"
 #include "pty_pair.hpp"
+#include "run_io.hpp"
 #include "service/device_session.hpp"
 #include "core/estimator.hpp"
 
 using namespace compass::service;
 using compass::test::FakeDevice;
 using compass::test::PtyPair;
+using compass::test::run_for;
+using compass::test::run_until;
 namespace asio = boost::asio;
 namespace protocol = compass::protocol;
 using namespace std::chrono_literals;
 
 namespace {
-bool run_until(asio::io_context& io, const std::function<bool()>& done, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (!done()) {
-    if (std::chrono::steady_clock::now() > end) return false;
-    io.restart();
-    io.run_for(5ms);
-  }
-  return true;
-}
-void run_for(asio::io_context& io, std::chrono::milliseconds d) {
-  run_until(io, [] { return false; }, d);
-}
-
 struct RecordingSink : SessionSink {
   std::vector<LinkState> states;
   std::vector<protocol::Message> messages;
@@ -50,13 +40,6 @@ struct RecordingSink : SessionSink {
     return n;
   }
 };
-
-std::string temp_dir() {
-  static int n = 0;
-  auto dir = std::filesystem::temp_directory_path() / ("compass-session-" + std::to_string(getpid()) + "-" + std::to_string(n++));
-  std::filesystem::create_directories(dir);
-  return dir.string();
-}
 
 SessionSettings settings_for(const std::string& port) {
   SessionSettings s;
@@ -148,11 +131,10 @@ TEST(DeviceSession, StaleAfterSilenceAndBackOnFrames) {
 
 TEST(DeviceSession, UnplugDisconnectsAtOnceAndReplugStreamsAgain) {
   asio::io_context io;
-  const std::string dir = temp_dir();
-  const std::string link = dir + "/dev0";
-  auto pty = std::make_unique<PtyPair>();
-  compass::test::point_link(link, pty->slave_path());
-  auto dev = std::make_unique<FakeDevice>(io, pty->master());
+  const std::string dir = compass::test::temp_dir("compass-session");
+  compass::test::LinkedPty plug(dir + "/dev0");
+  const std::string& link = plug.path;
+  auto dev = std::make_unique<FakeDevice>(io, plug.pty->master());
   RecordingSink sink;
   auto session = DeviceSession::create(io, settings_for(link), sink);
   session->start();
@@ -162,7 +144,7 @@ TEST(DeviceSession, UnplugDisconnectsAtOnceAndReplugStreamsAgain) {
   for (int replug = 1; replug <= 2; ++replug) {
     dev.reset();
     const auto t0 = std::chrono::steady_clock::now();
-    pty.reset();
+    plug.unplug();
     // A real unplug removes the by-id link too; a dangling one could meet a reused /dev/pts number
     // that another test (ctest -j) owns, and the session would stream from that pty.
     std::filesystem::remove(link);
@@ -170,9 +152,8 @@ TEST(DeviceSession, UnplugDisconnectsAtOnceAndReplugStreamsAgain) {
     EXPECT_LT(std::chrono::steady_clock::now() - t0, 1000ms) << "EIO must be seen at once, not after the 3 s stale timeout";
     run_for(io, 200ms);  // a few failed reopens while unplugged
     EXPECT_NE(session->state(), LinkState::kStreaming);
-    pty = std::make_unique<PtyPair>();
-    compass::test::point_link(link, pty->slave_path());
-    dev = std::make_unique<FakeDevice>(io, pty->master());
+    plug.replug();
+    dev = std::make_unique<FakeDevice>(io, plug.pty->master());
     dev->stream(10ms);
     ASSERT_TRUE(run_until(io, [&] { return session->state() == LinkState::kStreaming; }, 2s)) << "replug " << replug;
     EXPECT_EQ(session->counters().reconnects, static_cast<std::uint64_t>(replug));
@@ -298,7 +279,7 @@ TEST(DeviceSession, CaptureRecordsWhatWasReadAndWritten) {
   PtyPair pty;
   FakeDevice dev(io, pty.master());
   RecordingSink sink;
-  const std::string dir = temp_dir();
+  const std::string dir = compass::test::temp_dir("compass-session");
   auto s = settings_for(pty.slave_path());
   s.capture_path = dir + "/dev0.ccap";
   auto session = DeviceSession::create(io, s, sink);

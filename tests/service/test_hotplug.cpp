@@ -16,63 +16,30 @@
 #include "bridge/qos_profiles.hpp"
 #include "fake_device.hpp"
 #include "pty_pair.hpp"
+#include "run_io.hpp"
+#include "../bridge/loopback_env.hpp"
+#include "../integration/subscriber.hpp"
 #include "service/daemon.hpp"
 #include "service/hotplug_watch.hpp"
 
 using namespace compass::service;
-using compass::test::FakeDevice;
-using compass::test::PtyPair;
+using compass::test::PtyDevice;
+using compass::test::run_until;
 namespace asio = boost::asio;
 namespace fs = std::filesystem;
-namespace qp = compass::bridge::qos_profiles;
 using namespace std::chrono_literals;
 
 namespace {
 const std::string kHost = "hotplug" + std::to_string(getpid());
 
-bool run_until(asio::io_context& io, const std::function<bool()>& done, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (!done()) {
-    if (std::chrono::steady_clock::now() > end) return false;
-    io.restart();
-    io.run_for(10ms);
-  }
-  return true;
-}
-
-struct Sim {
-  explicit Sim(asio::io_context& io) : dev(io, pty.master()) {}
-  PtyPair pty;
-  FakeDevice dev;
-};
-
-struct StatusSubscriber {
-  compass::bridge::BridgeDomain domain;
-  compass::dds::Reader<compass_msg_DeviceStatus> status{domain.participant(), domain.device_status(), qp::state_reader()};
-  std::map<std::string, compass_msg_DeviceStatus> last;
-  std::set<std::string> gone;
-  void poll() {
-    for (auto& s : status.take()) {
-      if (s.info.valid_data) {
-        last[s.data.device_id] = s.data;
-        gone.erase(s.data.device_id);
-      } else if (s.info.instance_state != DDS_IST_ALIVE) {
-        gone.insert(s.data.device_id);
-      }
-    }
-  }
-  bool streaming(const std::string& id) {
-    poll();
-    auto it = last.find(id);
-    return it != last.end() && it->second.link_state == compass_msg_STREAMING && !gone.count(id);
-  }
+// The integration tests' subscriber; streaming here also means the status instance is alive.
+struct StatusSubscriber : compass::test::Subscriber {
+  bool streaming(const std::string& id) { return compass::test::Subscriber::streaming(id) && !gone.count(id); }
 };
 
 class Hotplug : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    setenv("CYCLONEDDS_URI", "file://" COMPASS_SOURCE_DIR "/deploy/cyclonedds/loopback.xml", 1);
-  }
+  static void SetUpTestSuite() { compass::test::use_loopback_dds(); }
   void SetUp() override {
     dir_ = fs::temp_directory_path() / ("compassd-hotplug-" + std::to_string(getpid()));
     fs::remove_all(dir_);
@@ -136,7 +103,7 @@ TEST_F(Hotplug, WatchFollowsADirectoryCreatedLater) {
 
 TEST_F(Hotplug, DaemonOpensASessionPerLinkAndEndsItWhenTheLinkGoes) {
   asio::io_context io;
-  Sim a(io), b(io);
+  PtyDevice a(io), b(io);
   a.dev.stream(10ms);
   b.dev.stream(10ms);
   const fs::path watched = dir_ / "compass/by-serial";

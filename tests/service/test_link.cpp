@@ -14,24 +14,16 @@
 #include <functional>
 
 #include "pty_pair.hpp"
+#include "run_io.hpp"
 #include "service/link.hpp"
 #include "service/tty_open.hpp"
 
 using namespace compass::service;
 using compass::test::PtyPair;
+using compass::test::run_until;
 namespace asio = boost::asio;
 
 namespace {
-bool run_until(asio::io_context& io, const std::function<bool()>& done, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (!done()) {
-    if (std::chrono::steady_clock::now() > end) return false;
-    io.restart();
-    io.run_for(std::chrono::milliseconds(5));
-  }
-  return true;
-}
-
 struct Recorder {
   std::string bytes;
   int opened = 0;
@@ -51,11 +43,6 @@ struct Recorder {
   }
 };
 
-std::string temp_dir() {
-  auto dir = std::filesystem::temp_directory_path() / ("compass-link-" + std::to_string(getpid()));
-  std::filesystem::create_directories(dir);
-  return dir.string();
-}
 }  // namespace
 
 TEST(Link, PtyBytesWritesAndExclusiveRawMode) {
@@ -98,23 +85,21 @@ TEST(Link, PtyBytesWritesAndExclusiveRawMode) {
 
 TEST(Link, UnplugIsReportedAtOnceAndReplugReopens) {
   asio::io_context io;
-  const std::string dir = temp_dir();
-  const std::string path = dir + "/dev0";
-  auto pty = std::make_unique<PtyPair>();
-  compass::test::point_link(path, pty->slave_path());
+  const std::string dir = compass::test::temp_dir("compass-link");
+  compass::test::LinkedPty plug(dir + "/dev0");
   Recorder rec;
   LinkSettings s;
-  s.port = path;
+  s.port = plug.path;
   s.backoff_initial = std::chrono::milliseconds(20);
   s.backoff_max = std::chrono::milliseconds(100);
   auto link = Link::create(io, s, rec.callbacks());
   link->start();
   ASSERT_TRUE(run_until(io, [&] { return rec.opened == 1; }, std::chrono::seconds(2)));
-  ASSERT_TRUE(pty->write_all("a", 1));
+  ASSERT_TRUE(plug.pty->write_all("a", 1));
   ASSERT_TRUE(run_until(io, [&] { return rec.bytes == "a"; }, std::chrono::seconds(2)));
 
   const auto t0 = std::chrono::steady_clock::now();
-  pty.reset();  // unplug: the master closes, the slave reads EIO
+  plug.unplug();  // the master closes, the slave reads EIO
   ASSERT_TRUE(run_until(io, [&] { return rec.closed_open == 1; }, std::chrono::seconds(2)));
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::milliseconds(500));
   EXPECT_FALSE(link->is_open());
@@ -122,10 +107,9 @@ TEST(Link, UnplugIsReportedAtOnceAndReplugReopens) {
   // While unplugged, opens fail (the pty is gone) and are retried.
   ASSERT_TRUE(run_until(io, [&] { return rec.failed_opens >= 2; }, std::chrono::seconds(2)));
 
-  pty = std::make_unique<PtyPair>();  // replug: a new pty behind the same link
-  compass::test::point_link(path, pty->slave_path());
+  plug.replug();  // a new pty behind the same link
   ASSERT_TRUE(run_until(io, [&] { return rec.opened == 2; }, std::chrono::seconds(2)));
-  ASSERT_TRUE(pty->write_all("b", 1));
+  ASSERT_TRUE(plug.pty->write_all("b", 1));
   ASSERT_TRUE(run_until(io, [&] { return rec.bytes == "ab"; }, std::chrono::seconds(2)));
   link->stop();
   std::filesystem::remove_all(dir);

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <functional>
 
+#include "run_io.hpp"
 #include "service/nmea_output.hpp"
 
 using namespace compass::service;
@@ -112,18 +113,7 @@ TEST(NmeaSampler, RateOfTurnOverTheLastSecond) {
   EXPECT_FALSE(s.sample(t0 + 4s)->rate_of_turn_deg_min);
 }
 
-namespace {
-// Runs `io` until pred holds or `timeout` passes.
-bool run_until(boost::asio::io_context& io, const std::function<bool()>& pred, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (!pred()) {
-    if (std::chrono::steady_clock::now() > end) return false;
-    io.restart();
-    io.run_for(10ms);
-  }
-  return true;
-}
-}  // namespace
+using compass::test::run_until;
 
 TEST(NmeaOutputPty, AReaderGetsTheSentencesUnchanged) {
   namespace fs = std::filesystem;

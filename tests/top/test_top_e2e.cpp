@@ -4,12 +4,12 @@
 // (send-keys / capture-pane): rows, 80x24 without wrapping, colour and NO_COLOR, sort, filter,
 // select with the detail pane, a wide terminal, rows that go with the daemon, q.
 #include "bridge/bridge_domain.hpp"
-#include "bridge/dds/reader.hpp"
 #include "bridge/enum_names.hpp"
-#include "bridge/qos_profiles.hpp"
+#include "clients/fleet_readers/fleet_readers.hpp"
 
 #include "../integration/child_process.hpp"
 #include "../integration/test_env.hpp"
+#include "run_command.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -20,6 +20,7 @@
 #include <fstream>
 #include <memory>
 #include <sstream>
+#include <type_traits>
 
 namespace compass::test {
 namespace {
@@ -29,22 +30,13 @@ namespace fs = std::filesystem;
 
 std::string str(const char* s) { return std::string(s); }
 
-// What compassd publishes, newest per device, on the test's domain.
+// What compassd publishes, newest per device, on the test's domain (read with the readers
+// compass-top subscribes with).
 class Published {
  public:
   explicit Published(dds_domainid_t domain)
-      : domain_(settings(domain)),
-        status_(domain_.participant(), domain_.device_status(), bridge::qos_profiles::state_reader()),
-        info_(domain_.participant(), domain_.device_info(), bridge::qos_profiles::state_reader()),
-        env_(domain_.participant(), domain_.environment(), bridge::qos_profiles::telemetry_reader()) {}
-  void poll() {
-    for (auto& s : status_.take())
-      if (s.info.valid_data) status[s.data.device_id] = s.data;
-    for (auto& s : info_.take())
-      if (s.info.valid_data) info[s.data.device_id] = s.data;
-    for (auto& s : env_.take())
-      if (s.info.valid_data) env[s.data.device_id] = s.data;
-  }
+      : domain_(bridge::BridgeDomainSettings{.domain_id = domain, .cyclone_config = {}}), readers_(domain_) {}
+  void poll() { readers_.take_all(*this); }
   bool ready(const std::vector<std::string>& ids) {
     poll();
     for (const auto& id : ids)
@@ -54,20 +46,21 @@ class Published {
         return false;
     return true;
   }
+  // FleetReaders' sink: keeps the newest valid sample of the three topics the test compares.
+  template <class T>
+  void on_sample(const T& s, const dds_sample_info_t& i) {
+    if (!i.valid_data) return;
+    if constexpr (std::is_same_v<T, compass_msg_DeviceStatus>) status[s.device_id] = s;
+    if constexpr (std::is_same_v<T, compass_msg_DeviceInfo>) info[s.device_id] = s;
+    if constexpr (std::is_same_v<T, compass_msg_Environment>) env[s.device_id] = s;
+  }
   std::map<std::string, compass_msg_DeviceStatus> status;
   std::map<std::string, compass_msg_DeviceInfo> info;
   std::map<std::string, compass_msg_Environment> env;
 
  private:
-  static bridge::BridgeDomainSettings settings(dds_domainid_t d) {
-    bridge::BridgeDomainSettings s;
-    s.domain_id = d;
-    return s;
-  }
   bridge::BridgeDomain domain_;
-  dds::Reader<compass_msg_DeviceStatus> status_;
-  dds::Reader<compass_msg_DeviceInfo> info_;
-  dds::Reader<compass_msg_Environment> env_;
+  fleet::FleetReaders readers_;
 };
 
 std::vector<std::vector<std::string>> tokens(const std::string& text) {
@@ -96,16 +89,7 @@ int line_with(const std::vector<std::string>& lines, const std::string& needle) 
   return -1;
 }
 
-std::string shell(const std::string& command) {
-  std::string out;
-  if (FILE* p = popen(command.c_str(), "r")) {
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-    pclose(p);
-  }
-  return out;
-}
+std::string shell(const std::string& command) { return run_command(command).out; }
 
 // A tmux server of the test's own (its socket in the scratch directory, no user configuration).
 class Tmux {
