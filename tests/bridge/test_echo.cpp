@@ -50,20 +50,13 @@ Run run_echo(const std::string& args) {
   return run_echo(args, [] {});
 }
 
-class Echo : public ::testing::Test {
+class Echo : public test::LoopbackDomainTest {
  protected:
-  static void SetUpTestSuite() { test::use_loopback_dds(); }
-  void SetUp() override {
-    bridge::BridgeDomainSettings s;
-    s.domain_id = test::test_domain();
-    domain_ = std::make_unique<bridge::BridgeDomain>(s);
-  }
   std::unique_ptr<bridge::DevicePublisher> device(const std::string& id) {
     bridge::DevicePublisherSettings s;
     s.device_id = id;
     return std::make_unique<bridge::DevicePublisher>(*domain_, s);
   }
-  std::unique_ptr<bridge::BridgeDomain> domain_;
 };
 
 compass_msg_RawImu imu_sample(int i) {

@@ -90,9 +90,7 @@ TEST(SampleFormat, JsonAndTextUseIdlNamesAndEnumNames) {
 
 TEST(AsioListener, PostsIntoTheExecutorAndCoalesces) {
   test::use_loopback_dds();
-  bridge::BridgeDomainSettings ds;
-  ds.domain_id = test::test_domain();
-  bridge::BridgeDomain domain(ds);
+  bridge::BridgeDomain domain(test::test_domain_settings());
   dds::Reader<compass_msg_RawImu> reader(domain.participant(), domain.raw_imu(), bridge::qos_profiles::telemetry_reader());
 
   boost::asio::io_context io;

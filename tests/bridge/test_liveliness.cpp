@@ -52,13 +52,10 @@ TEST(LivelinessHelper, Publish) {
   }
 }
 
-class Liveliness : public ::testing::Test {
+class Liveliness : public test::LoopbackDomainTest {
  protected:
-  static void SetUpTestSuite() { test::use_loopback_dds(); }
   void SetUp() override {
-    bridge::BridgeDomainSettings ds;
-    ds.domain_id = test::test_domain();
-    domain_ = std::make_unique<bridge::BridgeDomain>(ds);
+    LoopbackDomainTest::SetUp();
     reader_ = std::make_unique<dds::Reader<compass_msg_DeviceStatus>>(domain_->participant(), domain_->device_status(),
                                                                       bridge::qos_profiles::state_reader());
   }
@@ -102,7 +99,6 @@ class Liveliness : public ::testing::Test {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - from).count();
   }
 
-  std::unique_ptr<bridge::BridgeDomain> domain_;
   std::unique_ptr<dds::Reader<compass_msg_DeviceStatus>> reader_;
   dds_instance_state_t state_ = DDS_IST_ALIVE;
   pid_t pid_ = -1;

@@ -29,13 +29,10 @@ namespace tn = bridge::topic_names;
 
 constexpr int64_t kStampNs = 1'765'000'000'123'456'789LL;  // sec 1765000000, nanosec 123456789
 
-class Ros2Twins : public ::testing::Test {
+class Ros2Twins : public test::LoopbackDomainTest {
  protected:
-  static void SetUpTestSuite() { test::use_loopback_dds(); }
   void SetUp() override {
-    bridge::BridgeDomainSettings s;
-    s.domain_id = test::test_domain();
-    domain_ = std::make_unique<bridge::BridgeDomain>(s);
+    LoopbackDomainTest::SetUp();
     bridge::DevicePublisherSettings ps;
     ps.device_id = "hostA/sim0";
     ps.ros2_namespace = "sim0";
@@ -50,7 +47,6 @@ class Ros2Twins : public ::testing::Test {
     });
     return got;
   }
-  std::unique_ptr<bridge::BridgeDomain> domain_;
   std::unique_ptr<bridge::DevicePublisher> publisher_;
 };
 

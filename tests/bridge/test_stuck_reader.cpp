@@ -36,9 +36,7 @@ pid_t start_echo(const std::string& topic) {
 
 TEST(StuckReader, WritersNeverBlockOnAStoppedSubscriber) {
   test::use_loopback_dds();
-  bridge::BridgeDomainSettings ds;
-  ds.domain_id = test::test_domain();
-  bridge::BridgeDomain domain(ds);
+  bridge::BridgeDomain domain(test::test_domain_settings());
   bridge::DevicePublisherSettings s;
   s.device_id = "hostA/sim0";
   bridge::DevicePublisher a(domain, s);

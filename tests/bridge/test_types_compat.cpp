@@ -29,16 +29,9 @@ std::string peer(const std::string& args) {
   return run(std::string(COMPASS_BIN_DIR) + "/status_v1_peer " + args + " 2>&1");
 }
 
-class TypesCompat : public ::testing::Test {
+class TypesCompat : public test::LoopbackDomainTest {
  protected:
-  static void SetUpTestSuite() { test::use_loopback_dds(); }
-  void SetUp() override {
-    bridge::BridgeDomainSettings s;
-    s.domain_id = test::test_domain();
-    domain_ = std::make_unique<bridge::BridgeDomain>(s);
-  }
   std::string domain_arg() const { return std::to_string(test::test_domain()); }
-  std::unique_ptr<bridge::BridgeDomain> domain_;
 };
 
 TEST_F(TypesCompat, OldAndNewSubscribersBothReceiveFromTheNewPublisher) {

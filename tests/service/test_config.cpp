@@ -10,26 +10,14 @@
 #include <utility>
 #include <vector>
 
+#include "config_text.hpp"
 #include "service/config.hpp"
 
 using namespace compass::service;
 
-namespace {
-ConfigResult parse(const std::string& text) { return parse_config_text(text, "test.toml", "hostA"); }
-
-bool has_error(const ConfigResult& r, const std::string& needle) {
-  for (const auto& e : r.errors) {
-    if (e.find(needle) != std::string::npos) return true;
-  }
-  return false;
-}
-
-std::string all_errors(const ConfigResult& r) {
-  std::string s;
-  for (const auto& e : r.errors) s += e + "\n";
-  return s;
-}
-}  // namespace
+using compass::test::all_errors;
+using compass::test::has_error;
+using compass::test::parse;
 
 TEST(Config, FullFileParses) {
   const auto r = parse(R"(

@@ -3,26 +3,16 @@
 // once, at its own line; a [[device]] without a port holds the settings of a simulated device.
 #include <gtest/gtest.h>
 
+#include "config_text.hpp"
 #include "service/config.hpp"
 
 using namespace compass::service;
 
+using compass::test::all_errors;
+using compass::test::has_error;
+using compass::test::parse;
+
 namespace {
-ConfigResult parse(const std::string& text) { return parse_config_text(text, "test.toml", "hostA"); }
-
-bool has_error(const ConfigResult& r, const std::string& needle) {
-  for (const auto& e : r.errors) {
-    if (e.find(needle) != std::string::npos) return true;
-  }
-  return false;
-}
-
-std::string all_errors(const ConfigResult& r) {
-  std::string s;
-  for (const auto& e : r.errors) s += e + "\n";
-  return s;
-}
-
 constexpr const char* kFile = R"([device_defaults]
 baud = 115200
 ros2_namespace = "ship/{name}"

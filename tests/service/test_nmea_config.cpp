@@ -1,23 +1,16 @@
 // [device.nmea]: every key parsed into NmeaConfig; each mistake reported as FILE:LINE:COL: key: problem.
 #include <gtest/gtest.h>
 
+#include "config_text.hpp"
 #include "service/config.hpp"
 
 using namespace compass::service;
 
+using compass::test::all_errors;
+using compass::test::has_error;
+using compass::test::parse;
+
 namespace {
-ConfigResult parse(const std::string& text) { return parse_config_text(text, "test.toml", "hostA"); }
-
-std::string all_errors(const ConfigResult& r) {
-  std::string s;
-  for (const auto& e : r.errors) s += e + "\n";
-  return s;
-}
-
-bool has_error(const ConfigResult& r, const std::string& needle) {
-  return all_errors(r).find(needle) != std::string::npos;
-}
-
 const char* kDevice = "[[device]]\nname = \"bow\"\nport = \"/dev/ttyUSB0\"\n";
 }  // namespace
 
