@@ -12,6 +12,11 @@ namespace compass::test {
 using compass::core::Quat;
 using compass::core::Vec3;
 
+inline constexpr double kDeg = 3.14159265358979323846 / 180.0;  // rad per degree
+
+// A start attitude off every axis, so no test passes by a coincidence of level or north.
+inline const Quat<double> kTilted = compass::core::math::normalized(Quat<double>{0.9, 0.2, -0.3, 0.25});
+
 struct SimSettings {
   double imu_rate_hz = 200.0;
   double mag_rate_hz = 50.0;  // the magnetometer may be slower than the IMU

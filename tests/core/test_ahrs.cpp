@@ -9,14 +9,7 @@
 
 using namespace compass::core;
 using namespace compass::core::math;
-using compass::test::angle_between;
-using compass::test::SimSettings;
-using compass::test::simulate;
-
-namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
-const Quat<double> kTilted = normalized(Quat<double>{0.9, 0.2, -0.3, 0.25});
-}  // namespace
+using namespace compass::test;  // the motion generator, kDeg and kTilted
 
 TEST(LowPass, StepResponseAndFloatPrecision) {
   // After the averaging start (constant 0), a unit step: a 2nd-order Butterworth with

@@ -17,7 +17,7 @@ using compass::test::angle_between;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using compass::test::kDeg;
 
 // Sensor noise near the QMI8658C / QMC5883L figures at 200 Hz (IMU) and 50 Hz (field).
 struct Noise {

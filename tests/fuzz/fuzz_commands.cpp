@@ -5,10 +5,10 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
-#include <deque>
 #include <optional>
 #include <vector>
 
+#include "../device/capture_link.hpp"
 #include "core/device/device.hpp"
 #include "protocol/codec.hpp"
 
@@ -31,24 +31,6 @@ struct FakeClock final : core::bus::Clock {
   void delay_us(std::uint32_t us) override { t += us; }
 };
 
-struct Link final : core::bus::ByteTransport {
-  std::deque<std::uint8_t> rx;
-  std::vector<std::uint8_t> tx;
-  std::size_t read(std::uint8_t* out, std::size_t capacity) override {
-    std::size_t n = 0;
-    while (n < capacity && !rx.empty()) {
-      out[n++] = rx.front();
-      rx.pop_front();
-    }
-    return n;
-  }
-  std::size_t write_space() override { return 1u << 16; }
-  std::size_t write(const std::uint8_t* d, std::size_t n) override {
-    tx.insert(tx.end(), d, d + n);
-    return n;
-  }
-};
-
 bool is_command(protocol::MessageType t) { return static_cast<std::uint8_t>(t) >= 0x80; }
 
 }  // namespace
@@ -57,7 +39,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size == 0) return 0;
   AbsentBus bus;
   FakeClock clock;
-  Link link;
+  test::CaptureLink link;
+  link.space = 1u << 16;
   core::device::RamParamStorage storage;
   core::device::DeviceIdentity identity{};
   std::optional<core::device::Device> device;

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "child_process.hpp"
 #include "test_env.hpp"
@@ -43,6 +44,39 @@ double percentile(std::vector<double> v, double p) {
   return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
 }
 
+// Waits until every one of `devices` simulated compasses of `host` streams; false after the timeout.
+bool all_streaming(Subscriber& sub, const std::string& host, int devices, std::chrono::seconds timeout) {
+  const auto give_up = std::chrono::steady_clock::now() + timeout;
+  for (int i = 0; i < devices; ++i) {
+    while (!sub.streaming(host + "/sim" + std::to_string(i))) {
+      if (std::chrono::steady_clock::now() > give_up) return false;
+      std::this_thread::sleep_for(20ms);
+    }
+  }
+  return true;
+}
+
+struct Window {
+  double wall_s;
+  double daemon_cpu_cores;
+};
+
+// After 2 s for the clock models to settle, 5 s of samples (sub.imus holds only those) and the
+// daemon's CPU over them.
+Window measure(Subscriber& sub, pid_t daemon) {
+  std::this_thread::sleep_for(2s);
+  sub.poll();
+  for (auto& [id, v] : sub.imus) v.clear();
+  const double cpu0 = cpu_seconds(daemon);
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < 5s) {
+    sub.poll();
+    std::this_thread::sleep_for(200us);
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return {wall, (cpu_seconds(daemon) - cpu0) / wall};
+}
+
 void BM_EndToEnd(benchmark::State& state) {
   const int devices = static_cast<int>(state.range(0));
   setenv("CYCLONEDDS_URI", kLoopback.c_str(), 1);
@@ -52,31 +86,11 @@ void BM_EndToEnd(benchmark::State& state) {
     ChildProcess daemon({kBin + "/compassd", "--simulate", std::to_string(devices), "--hostname", host, "--log-level", "warn"},
                         dir + "/compassd.out", dir + "/compassd.err", {{"CYCLONEDDS_URI", kLoopback}});
     Subscriber sub;
-    const auto give_up = std::chrono::steady_clock::now() + 30s;
-    auto all_streaming = [&] {
-      for (int i = 0; i < devices; ++i) {
-        if (!sub.streaming(host + "/sim" + std::to_string(i))) return false;
-      }
-      return true;
-    };
-    while (!all_streaming()) {
-      if (std::chrono::steady_clock::now() > give_up) {
-        state.SkipWithError("not every device reached STREAMING within 30 s");
-        return;
-      }
-      std::this_thread::sleep_for(20ms);
+    if (!all_streaming(sub, host, devices, 30s)) {
+      state.SkipWithError("not every device reached STREAMING within 30 s");
+      return;
     }
-    std::this_thread::sleep_for(2s);  // let the clock models settle
-    sub.poll();
-    for (auto& [id, v] : sub.imus) v.clear();
-    const double cpu0 = cpu_seconds(daemon.pid());
-    const auto t0 = std::chrono::steady_clock::now();
-    while (std::chrono::steady_clock::now() - t0 < 5s) {
-      sub.poll();
-      std::this_thread::sleep_for(200us);
-    }
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double cpu = (cpu_seconds(daemon.pid()) - cpu0) / wall;
+    const auto [wall, cpu] = measure(sub, daemon.pid());
     std::vector<double> e2e_ms, daemon_ms;
     std::size_t samples = 0;
     for (const auto& [id, v] : sub.imus) {
@@ -133,27 +147,11 @@ void BM_SecurityCost(benchmark::State& state) {
     setenv("CYCLONEDDS_URI", sub_uri.c_str(), 1);
     ChildProcess daemon(args, dir + "/compassd.out", dir + "/compassd.err", {{"CYCLONEDDS_URI", daemon_uri}});
     Subscriber sub;
-    const auto give_up = std::chrono::steady_clock::now() + 60s;
-    for (int i = 0; i < kDevices; ++i) {
-      while (!sub.streaming(host + "/sim" + std::to_string(i))) {
-        if (std::chrono::steady_clock::now() > give_up) {
-          state.SkipWithError("not every device reached STREAMING within 60 s");
-          return;
-        }
-        std::this_thread::sleep_for(20ms);
-      }
+    if (!all_streaming(sub, host, kDevices, 60s)) {
+      state.SkipWithError("not every device reached STREAMING within 60 s");
+      return;
     }
-    std::this_thread::sleep_for(2s);
-    sub.poll();
-    for (auto& [id, v] : sub.imus) v.clear();
-    const double cpu0 = cpu_seconds(daemon.pid());
-    const auto t0 = std::chrono::steady_clock::now();
-    while (std::chrono::steady_clock::now() - t0 < 5s) {
-      sub.poll();
-      std::this_thread::sleep_for(200us);
-    }
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double cpu = (cpu_seconds(daemon.pid()) - cpu0) / wall;
+    const auto [wall, cpu] = measure(sub, daemon.pid());
     std::vector<double> daemon_ms;
     for (const auto& [id, v] : sub.imus) {
       if (id.rfind(host + "/", 0) != 0) continue;

@@ -4,6 +4,7 @@
 
 #include <time.h>
 
+#include <cstdio>
 #include <map>
 #include <set>
 #include <string>
@@ -33,6 +34,28 @@ inline dds::Qos deep_telemetry_reader() {
   dds::Qos q = bridge::qos_profiles::telemetry_reader();
   q.keep_last(2048);
   return q;
+}
+
+// A command addressed to `device` from `client`, nothing else set.
+inline compass_msg_CommandRequest command_to(const std::string& device, const std::string& client) {
+  compass_msg_CommandRequest r{};
+  std::snprintf(r.device_id, sizeof r.device_id, "%s", device.c_str());
+  std::snprintf(r.client_id, sizeof r.client_id, "%s", client.c_str());
+  return r;
+}
+
+// Such a command with the rates every command test asks for (attitude 50 Hz, status 1 Hz, raw IMU
+// 100 Hz, magnetometer 50 Hz); the test sets what else its kind needs.
+inline compass_msg_CommandRequest command_request(const std::string& device, const std::string& client, std::uint32_t id,
+                                                  compass_msg_CommandKind kind) {
+  compass_msg_CommandRequest r = command_to(device, client);
+  r.request_id = id;
+  r.kind = kind;
+  r.attitude_rate_hz = 50;
+  r.status_rate_hz = 1;
+  r.imu_rate_hz = 100;
+  r.mag_rate_hz = 50;
+  return r;
 }
 
 class Subscriber {

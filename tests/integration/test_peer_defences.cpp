@@ -16,6 +16,7 @@
 #include "bridge/dds/writer.hpp"
 #include "bridge/qos_profiles.hpp"
 #include "child_process.hpp"
+#include "subscriber.hpp"
 #include "test_env.hpp"
 
 using namespace compass;
@@ -115,16 +116,7 @@ struct Peer {
     return it != last_status.end() && it->second.link_state == compass_msg_STREAMING;
   }
   void send(const std::string& device, const std::string& client, std::uint32_t id, compass_msg_CommandKind kind) {
-    compass_msg_CommandRequest r{};
-    std::snprintf(r.device_id, sizeof r.device_id, "%s", device.c_str());
-    std::snprintf(r.client_id, sizeof r.client_id, "%s", client.c_str());
-    r.request_id = id;
-    r.kind = kind;
-    r.attitude_rate_hz = 50;
-    r.status_rate_hz = 1;
-    r.imu_rate_hz = 100;
-    r.mag_rate_hz = 50;
-    (void)requests.write(r);
+    (void)requests.write(command_request(device, client, id, kind));
   }
   std::vector<compass_msg_CommandReply> replies_to(const std::string& client, std::uint32_t id) const {
     std::vector<compass_msg_CommandReply> out;

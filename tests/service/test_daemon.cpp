@@ -136,17 +136,9 @@ TEST_F(DaemonTest, CommandsAreForwardedAndAnswered) {
   ASSERT_TRUE(run_until(io, [&] { return sub.streaming(kHost + "/a"); }, 5s));
   ASSERT_TRUE(run_until(io, [&] { return sub.requests.matched_readers() > 0 && sub.replies.matched_writers() > 0; }, 5s));
   auto request = [&](compass_msg_CommandKind kind, std::uint32_t id, const std::string& target) {
-    compass_msg_CommandRequest r{};
-    std::snprintf(r.device_id, sizeof r.device_id, "%s", target.c_str());
-    std::snprintf(r.client_id, sizeof r.client_id, "%s", kHost.c_str());
-    r.request_id = id;
-    r.kind = kind;
+    compass_msg_CommandRequest r = compass::test::command_request(target, kHost, id, kind);
     r.estimator_id = 1;
-    r.imu_rate_hz = 100;
-    r.mag_rate_hz = 50;
-    r.attitude_rate_hz = 50;
     r.environment_rate_hz = 5;
-    r.status_rate_hz = 1;
     r.calibration_kind = 1;
     return sub.requests.write(r);
   };
@@ -161,9 +153,7 @@ TEST_F(DaemonTest, CommandsAreForwardedAndAnswered) {
   ASSERT_EQ(request(compass_msg_SET_RATES, 3, kHost + "/a"), DDS_RETCODE_OK);
   // SET_CALIBRATION: a sane model goes to the device, an insane one is refused by compassd.
   {
-    compass_msg_CommandRequest r{};
-    std::snprintf(r.device_id, sizeof r.device_id, "%s", (kHost + "/a").c_str());
-    std::snprintf(r.client_id, sizeof r.client_id, "%s", kHost.c_str());
+    compass_msg_CommandRequest r = compass::test::command_to(kHost + "/a", kHost);
     compass::protocol::CalibrationModel model{};
     model.calibration_id = 77;
     compass::bridge::set_calibration_request(model, r);
@@ -213,9 +203,7 @@ TEST_F(DaemonTest, CommandsDisabledByDefaultAndDuplicateIdsReported) {
   Subscriber sub;
   ASSERT_TRUE(run_until(io, [&] { return sub.streaming(kHost + "/a"); }, 5s));
   ASSERT_TRUE(run_until(io, [&] { return sub.requests.matched_readers() > 0 && sub.replies.matched_writers() > 0; }, 5s));
-  compass_msg_CommandRequest r{};
-  std::snprintf(r.device_id, sizeof r.device_id, "%s", (kHost + "/a").c_str());
-  std::snprintf(r.client_id, sizeof r.client_id, "%s", kHost.c_str());
+  compass_msg_CommandRequest r = compass::test::command_to(kHost + "/a", kHost);
   r.request_id = 9;
   r.kind = compass_msg_REBOOT;
   ASSERT_EQ(sub.requests.write(r), DDS_RETCODE_OK);
