@@ -125,3 +125,17 @@ function fitCanvas(canvas, w = canvas.clientWidth, h = canvas.clientHeight) {
   ctx.setTransform(ratio, 0, 0, ratio, 0, 0);
   return { ctx, w, h };
 }
+
+// Returns a function that asks for draw() in the next animation frame: however often it is called
+// before that frame, draw() runs once (a burst of messages costs one frame).
+function onNextFrame(draw) {
+  let requested = false;
+  return () => {
+    if (requested) return;
+    requested = true;
+    requestAnimationFrame(() => {
+      requested = false;
+      draw();
+    });
+  };
+}

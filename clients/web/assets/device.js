@@ -259,21 +259,15 @@ function updatePanels() {
   }
 }
 
-let frameRequested = false;
-function requestDraw() {
-  if (frameRequested) return;
-  frameRequested = true;
-  requestAnimationFrame(() => {
-    frameRequested = false;
-    for (const c of Object.values(charts)) c.measure();
-    for (const c of Object.values(charts)) c.draw(now);
-    updatePanels();
-    if (!ready && hello) {
-      ready = true;
-      document.body.dataset.ready = '1';
-    }
-  });
-}
+const requestDraw = onNextFrame(() => {
+  for (const c of Object.values(charts)) c.measure();
+  for (const c of Object.values(charts)) c.draw(now);
+  updatePanels();
+  if (!ready && hello) {
+    ready = true;
+    document.body.dataset.ready = '1';
+  }
+});
 
 let send = null, browserRequest = 0;
 function command(kind, args, description) {

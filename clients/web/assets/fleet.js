@@ -137,13 +137,18 @@ function dialImage(r, ratio) {
   return canvas;
 }
 
+// What drawing either instrument of card c starts with: its canvas fitted and cleared, the dial's
+// radius and centre, and the heading the card shows (null before the first attitude).
+function startInstrument(c, canvas, width, height) {
+  const { ctx, w, h } = fitCanvas(canvas, width, height);
+  ctx.clearRect(0, 0, w, h);
+  return { ctx, w, h, r: Math.min(w, h) / 2 - 4, cx: w / 2, cy: h / 2, d: c.row ? displayHeading(c.row) : null };
+}
+
 // Compass rose: the card turns with the compass, a fixed lubber line at the top. The magnetic
 // needle points to magnetic north, the true one (when known) to true north.
 function drawRose(c, width, height) {
-  const { ctx, w, h } = fitCanvas(c.rose, width, height);
-  const r = Math.min(w, h) / 2 - 4, cx = w / 2, cy = h / 2;
-  ctx.clearRect(0, 0, w, h);
-  const d = c.row ? displayHeading(c.row) : null;
+  const { ctx, r, cx, cy, d } = startInstrument(c, c.rose, width, height);
   ctx.save();
   ctx.translate(cx, cy);
   ctx.beginPath();
@@ -191,10 +196,7 @@ function drawRose(c, width, height) {
 
 // Attitude indicator: sky and ground split by the horizon, rolled and shifted by pitch.
 function drawAdi(c, width, height) {
-  const { ctx, w, h } = fitCanvas(c.adi, width, height);
-  const r = Math.min(w, h) / 2 - 4, cx = w / 2, cy = h / 2;
-  ctx.clearRect(0, 0, w, h);
-  const d = c.row ? displayHeading(c.row) : null;
+  const { ctx, r, cx, cy, d } = startInstrument(c, c.adi, width, height);
   ctx.save();
   ctx.beginPath();
   ctx.arc(cx, cy, r, 0, 2 * Math.PI);
@@ -239,50 +241,44 @@ function drawAdi(c, width, height) {
   ctx.stroke();
 }
 
-let frameRequested = false;
-function requestDraw() {
-  if (frameRequested) return;
-  frameRequested = true;
-  requestAnimationFrame(() => {
-    frameRequested = false;
-    window.compassFrames = (window.compassFrames || 0) + 1;  // frames drawn, for benchmarks
-    // Reads first (sizes: one layout for all cards), then writes: interleaving them would force a
-    // layout per card.
-    const todo = [];
-    for (const c of cards.values()) {
-      if (!c.dirty) continue;
-      c.dirty = false;
-      const d = c.row ? displayHeading(c.row) : null;
-      // The instruments only when what they show moved by a visible amount (a still compass costs nothing).
-      const key = d ? [d.magnetic, d.trueHeading, d.att[ATT.roll], d.att[ATT.pitch]].map((v) => (v === null ? '' : v.toFixed(1))).join() : '';
-      const size = [c.rose.clientWidth, c.rose.clientHeight, c.adi.clientWidth, c.adi.clientHeight];
-      todo.push({ c, key, size });
+const requestDraw = onNextFrame(() => {
+  window.compassFrames = (window.compassFrames || 0) + 1;  // frames drawn, for benchmarks
+  // Reads first (sizes: one layout for all cards), then writes: interleaving them would force a
+  // layout per card.
+  const todo = [];
+  for (const c of cards.values()) {
+    if (!c.dirty) continue;
+    c.dirty = false;
+    const d = c.row ? displayHeading(c.row) : null;
+    // The instruments only when what they show moved by a visible amount (a still compass costs nothing).
+    const key = d ? [d.magnetic, d.trueHeading, d.att[ATT.roll], d.att[ATT.pitch]].map((v) => (v === null ? '' : v.toFixed(1))).join() : '';
+    const size = [c.rose.clientWidth, c.rose.clientHeight, c.adi.clientWidth, c.adi.clientHeight];
+    todo.push({ c, key, size });
+  }
+  for (const { c, key, size } of todo) {
+    updateText(c);
+    if (key !== c.drawnKey || size.join() !== c.drawnSize) {
+      c.drawnKey = key;
+      c.drawnSize = size.join();
+      drawRose(c, size[0], size[1]);
+      drawAdi(c, size[2], size[3]);
     }
-    for (const { c, key, size } of todo) {
-      updateText(c);
-      if (key !== c.drawnKey || size.join() !== c.drawnSize) {
-        c.drawnKey = key;
-        c.drawnSize = size.join();
-        drawRose(c, size[0], size[1]);
-        drawAdi(c, size[2], size[3]);
-      }
-    }
-    const states = {};
-    for (const c of cards.values()) {
-      const s = c.dev && c.dev.status ? c.dev.status.link_state : 'UNKNOWN';
-      states[s] = (states[s] || 0) + 1;
-    }
-    setText(document.getElementById('summary'),
-      cards.size + (cards.size === 1 ? ' device' : ' devices') +
-      (cards.size ? ': ' + Object.entries(states).map(([k, n]) => n + ' ' + k).join(', ') : ''));
-    const empty = document.getElementById('empty');
-    if (empty.hidden !== cards.size > 0) empty.hidden = cards.size > 0;
-    if (!firstDrawn) {
-      firstDrawn = true;
-      document.body.dataset.ready = '1';
-    }
-  });
-}
+  }
+  const states = {};
+  for (const c of cards.values()) {
+    const s = c.dev && c.dev.status ? c.dev.status.link_state : 'UNKNOWN';
+    states[s] = (states[s] || 0) + 1;
+  }
+  setText(document.getElementById('summary'),
+    cards.size + (cards.size === 1 ? ' device' : ' devices') +
+    (cards.size ? ': ' + Object.entries(states).map(([k, n]) => n + ' ' + k).join(', ') : ''));
+  const empty = document.getElementById('empty');
+  if (empty.hidden !== cards.size > 0) empty.hidden = cards.size > 0;
+  if (!firstDrawn) {
+    firstDrawn = true;
+    document.body.dataset.ready = '1';
+  }
+});
 
 connect({
   onOpen: () => {},
