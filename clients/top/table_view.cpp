@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <utility>
 
 namespace compass::top {
 
@@ -448,18 +449,13 @@ std::vector<std::string> render(const ViewState& st, const std::vector<DeviceVie
     if (st.editing_filter) {
       l.add("filter: " + printable(st.filter) + "_   enter keeps it, esc clears it");
     } else {
-      l.add("q", colour ? "1" : "");
-      l.add(" quit  ");
-      l.add("</>", colour ? "1" : "");
-      l.add(" sort  ");
-      l.add("r", colour ? "1" : "");
-      l.add(" reverse  ");
-      l.add("/", colour ? "1" : "");
-      l.add(" filter  ");
-      l.add("up/down", colour ? "1" : "");
-      l.add(" select  ");
-      l.add("enter", colour ? "1" : "");
-      l.add(" detail");
+      constexpr std::pair<const char*, const char*> kKeys[] = {
+          {"q", " quit  "}, {"</>", " sort  "}, {"r", " reverse  "}, {"/", " filter  "}, {"up/down", " select  "},
+          {"enter", " detail"}};
+      for (const auto& [key, what] : kKeys) {
+        l.add(key, colour ? "1" : "");
+        l.add(what);
+      }
     }
     lines.push_back(l.finish());
   }

@@ -1,6 +1,6 @@
 // What every integration test shares: where the executables are, the loopback DDS profile (the
 // network rule: no participant outside a namespace may use the real interface), polling with a
-// deadline, and a fresh scratch directory named after the test and this process.
+// deadline, a text's lines, and a fresh scratch directory named after the test and this process.
 #pragma once
 
 #include <unistd.h>
@@ -8,8 +8,10 @@
 #include <chrono>
 #include <filesystem>
 #include <functional>
+#include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace compass::test {
 
@@ -24,6 +26,14 @@ inline bool wait_until(const std::function<bool()>& pred, std::chrono::milliseco
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   return true;
+}
+
+// The text split at its newlines (a last line without one counts too).
+inline std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
 }
 
 // <temp>/<name>-<pid>, emptied and created: the pid keeps concurrent runs (other work trees, ctest

@@ -37,13 +37,6 @@ Played replay(const std::string& dir, const std::string& file, const std::string
   return r;
 }
 
-std::vector<std::string> lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream in(text);
-  for (std::string l; std::getline(in, l);) out.push_back(l);
-  return out;
-}
-
 void write_capture(const std::string& path, const std::vector<std::pair<std::int64_t, std::string>>& rx) {
   CaptureWriter w;
   std::string error;
@@ -96,7 +89,7 @@ TEST(ReplayHostile, TruncatedOrCorruptRecordsExit2WithOneMessagePerLine) {
     const Played r = replay(dir, file, "0");
     EXPECT_EQ(r.exit_code, 2) << file << "\n" << r.err;
     EXPECT_EQ(r.out, "good") << file;
-    const auto ls = lines(r.err);
+    const auto ls = lines_of(r.err);
     std::size_t matching = 0;
     for (const auto& l : ls) {
       EXPECT_EQ(l.rfind("compass-replay: ", 0), 0u) << "a message glued to another: " << l;

@@ -43,16 +43,22 @@ struct Recorder {
   }
 };
 
+// A link on `port` with the default settings, started, reporting to rec.
+std::shared_ptr<Link> start_link(asio::io_context& io, const std::string& port, Recorder& rec) {
+  LinkSettings s;
+  s.port = port;
+  auto link = Link::create(io, s, rec.callbacks());
+  link->start();
+  return link;
+}
+
 }  // namespace
 
 TEST(Link, PtyBytesWritesAndExclusiveRawMode) {
   asio::io_context io;
   PtyPair pty;
   Recorder rec;
-  LinkSettings s;
-  s.port = pty.slave_path();
-  auto link = Link::create(io, s, rec.callbacks());
-  link->start();
+  auto link = start_link(io, pty.slave_path(), rec);
   ASSERT_TRUE(run_until(io, [&] { return rec.opened == 1; }, std::chrono::seconds(2)));
 
   // The daemon's fd is exclusive: a second opener sees TIOCEXCL set.
@@ -167,10 +173,7 @@ TEST(Link, NoCallbackAfterStop) {
   asio::io_context io;
   PtyPair pty;
   Recorder rec;
-  LinkSettings s;
-  s.port = pty.slave_path();
-  auto link = Link::create(io, s, rec.callbacks());
-  link->start();
+  auto link = start_link(io, pty.slave_path(), rec);
   ASSERT_TRUE(run_until(io, [&] { return rec.opened == 1; }, std::chrono::seconds(2)));
   pty.write_all("zz", 2);
   link->stop();

@@ -75,13 +75,6 @@ std::vector<std::vector<std::string>> tokens(const std::string& text) {
   return out;
 }
 
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) out.push_back(line);
-  return out;
-}
-
 // The index of the first line that contains needle, or -1.
 int line_with(const std::vector<std::string>& lines, const std::string& needle) {
   for (size_t i = 0; i < lines.size(); ++i)
