@@ -25,6 +25,13 @@
 namespace compass::calibrate {
 namespace {
 
+// The DDS domain of --domain, or the Cyclone configuration's when it was not given.
+bridge::BridgeDomainSettings domain_settings(const DdsCollectSettings& s) {
+  bridge::BridgeDomainSettings ds;
+  if (s.domain >= 0) ds.domain_id = dds_domainid_t(s.domain);
+  return ds;
+}
+
 bool read3(const nlohmann::json& j, const char* key, fusion::Vec3d& out) {
   const auto it = j.find(key);
   if (it == j.end() || !it->is_array() || it->size() != 3) return false;
@@ -92,9 +99,7 @@ FileReadResult read_json_lines(const std::string& path, const std::string& devic
 DdsCollectResult collect_over_dds(const DdsCollectSettings& s, Collector& out, const std::atomic<bool>& stop,
                                   const std::function<void(const Progress&)>& progress) {
   DdsCollectResult r;
-  bridge::BridgeDomainSettings ds;
-  if (s.domain >= 0) ds.domain_id = dds_domainid_t(s.domain);
-  bridge::BridgeDomain domain(ds);
+  bridge::BridgeDomain domain(domain_settings(s));
   namespace qp = bridge::qos_profiles;
   dds::Reader<compass_msg_RawImu> imu(domain.participant(), domain.raw_imu(), qp::telemetry_reader());
   dds::Reader<compass_msg_RawMag> mag(domain.participant(), domain.raw_mag(), qp::telemetry_reader());
@@ -199,9 +204,7 @@ std::string command(dds::Writer<compass_msg_CommandRequest>& requests, dds::Read
 
 DevicePresence find_device_over_dds(const DdsCollectSettings& s, double timeout_s) {
   DevicePresence p;
-  bridge::BridgeDomainSettings ds;
-  if (s.domain >= 0) ds.domain_id = dds_domainid_t(s.domain);
-  bridge::BridgeDomain domain(ds);
+  bridge::BridgeDomain domain(domain_settings(s));
   namespace qp = bridge::qos_profiles;
   dds::Reader<compass_msg_DeviceStatus> status(domain.participant(), domain.device_status(), qp::state_reader());
   dds::Reader<compass_msg_DeviceInfo> info(domain.participant(), domain.device_info(), qp::state_reader());
@@ -229,9 +232,7 @@ DevicePresence find_device_over_dds(const DdsCollectSettings& s, double timeout_
 
 std::string apply_over_dds(const DdsCollectSettings& s, const std::string& device_id, const fusion::CalibrationModel& model) {
   try {
-    bridge::BridgeDomainSettings ds;
-    if (s.domain >= 0) ds.domain_id = dds_domainid_t(s.domain);
-    bridge::BridgeDomain domain(ds);
+    bridge::BridgeDomain domain(domain_settings(s));
     namespace qp = bridge::qos_profiles;
     dds::Reader<compass_msg_CommandReply> replies(domain.participant(), domain.command_reply(), qp::command_reader());
     // On a secured domain: the partition of this program's identity (see identity_partition.hpp).
