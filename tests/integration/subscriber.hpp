@@ -4,6 +4,7 @@
 
 #include <time.h>
 
+#include <cstdio>
 #include <map>
 #include <set>
 #include <string>
@@ -35,15 +36,33 @@ inline dds::Qos deep_telemetry_reader() {
   return q;
 }
 
+// A command addressed to `device` from `client`, nothing else set.
+inline compass_msg_CommandRequest command_to(const std::string& device, const std::string& client) {
+  compass_msg_CommandRequest r{};
+  std::snprintf(r.device_id, sizeof r.device_id, "%s", device.c_str());
+  std::snprintf(r.client_id, sizeof r.client_id, "%s", client.c_str());
+  return r;
+}
+
+// Such a command with the rates every command test asks for (attitude 50 Hz, status 1 Hz, raw IMU
+// 100 Hz, magnetometer 50 Hz); the test sets what else its kind needs.
+inline compass_msg_CommandRequest command_request(const std::string& device, const std::string& client, std::uint32_t id,
+                                                  compass_msg_CommandKind kind) {
+  compass_msg_CommandRequest r = command_to(device, client);
+  r.request_id = id;
+  r.kind = kind;
+  r.attitude_rate_hz = 50;
+  r.status_rate_hz = 1;
+  r.imu_rate_hz = 100;
+  r.mag_rate_hz = 50;
+  return r;
+}
+
 class Subscriber {
  public:
   // `domain`: a domain of the test's own (DDS_DOMAIN_DEFAULT: the profile's, 0).
   explicit Subscriber(dds_domainid_t domain = DDS_DOMAIN_DEFAULT)
-      : domain_([&] {
-          bridge::BridgeDomainSettings s;
-          s.domain_id = domain;
-          return s;
-        }()),
+      : domain_(bridge::BridgeDomainSettings{.domain_id = domain, .cyclone_config = {}}),
         imu_(domain_.participant(), domain_.raw_imu(), deep_telemetry_reader()),
         attitude_(domain_.participant(), domain_.attitude(), deep_telemetry_reader()),
         status_(domain_.participant(), domain_.device_status(), bridge::qos_profiles::state_reader()),
@@ -85,6 +104,9 @@ class Subscriber {
   std::map<std::string, compass_msg_DeviceInfo> info;
   std::set<std::string> gone;
   std::map<std::string, dds_instance_state_t> instance_state;  // of the device_status instance
+
+  // For a test's further readers and writers on the same participant.
+  const bridge::BridgeDomain& domain() const { return domain_; }
 
  private:
   bridge::BridgeDomain domain_;
