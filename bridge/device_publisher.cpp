@@ -1,28 +1,16 @@
 #include "bridge/device_publisher.hpp"
 
+#include "bridge/fixed_string.hpp"
 #include "bridge/qos_profiles.hpp"
+#include "bridge/realtime_clock.hpp"
 #include "bridge/ros2_diagnostics.hpp"
 
 #include <algorithm>
 #include <cstring>
-#include <ctime>
 
 namespace compass::bridge {
 
 namespace {
-
-int64_t realtime_now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
-
-template <size_t N>
-void copy_string(char (&dst)[N], const std::string& src) {
-  const size_t n = std::min(src.size(), N - 1);
-  std::memcpy(dst, src.data(), n);
-  dst[n] = '\0';
-}
 
 double slower(double a, double b) {
   if (a <= 0) return b;
@@ -82,7 +70,7 @@ void DevicePublisher::stamp(T& sample) const {
 
 template <class T>
 dds_return_t DevicePublisher::write(dds::Writer<T>& writer, const T& sample) {
-  const int64_t ts = sample.host_receive_time_ns > 0 ? sample.host_receive_time_ns : realtime_now_ns();
+  const int64_t ts = sample.host_receive_time_ns > 0 ? sample.host_receive_time_ns : realtime_ns();
   return writer.write(sample, ts);
 }
 
@@ -104,7 +92,7 @@ dds_return_t DevicePublisher::publish(compass_msg_RawImu s) {
     const compass_msg_Attitude* att = source ? &*source : nullptr;
     sensor_msgs_msg_dds__Imu_ msg;
     ros2::fill_imu(s, att, settings_.ros2, frame_id_, msg);
-    (void)ros2_->imu.write(msg, s.sample_time_ns > 0 ? s.sample_time_ns : realtime_now_ns());
+    (void)ros2_->imu.write(msg, s.sample_time_ns > 0 ? s.sample_time_ns : realtime_ns());
   }
   return rc;
 }
@@ -116,7 +104,7 @@ dds_return_t DevicePublisher::publish(compass_msg_RawMag s) {
   if (ros2_) {
     sensor_msgs_msg_dds__MagneticField_ msg;
     ros2::fill_mag(s, settings_.ros2, frame_id_, msg);
-    (void)ros2_->mag.write(msg, s.sample_time_ns > 0 ? s.sample_time_ns : realtime_now_ns());
+    (void)ros2_->mag.write(msg, s.sample_time_ns > 0 ? s.sample_time_ns : realtime_ns());
   }
   return rc;
 }
@@ -126,7 +114,7 @@ dds_return_t DevicePublisher::publish(compass_msg_Environment s) {
   wrote_[kEnv] = true;
   const dds_return_t rc = write(environment_, s);
   if (ros2_) {
-    const int64_t ts = s.sample_time_ns > 0 ? s.sample_time_ns : realtime_now_ns();
+    const int64_t ts = s.sample_time_ns > 0 ? s.sample_time_ns : realtime_ns();
     sensor_msgs_msg_dds__FluidPressure_ p;
     ros2::fill_pressure(s, settings_.ros2, frame_id_, p);
     (void)ros2_->pressure.write(p, ts);
@@ -149,7 +137,7 @@ dds_return_t DevicePublisher::publish(compass_msg_DeviceStatus s) {
   const dds_return_t rc = write(device_status_, s);
   if (ros2_) {
     const ros2::Diagnosis d = ros2::diagnose(s, settings_.ros2_namespace);
-    const int64_t now = realtime_now_ns();
+    const int64_t now = realtime_ns();
     const ros2::DiagnosticArrayMessage msg(d, now);
     (void)ros2_->diagnostics.write(msg.msg(), now);
   }

@@ -1,5 +1,7 @@
 #include "bridge/link_decoder.hpp"
 
+#include "bridge/fixed_string.hpp"
+
 #include <algorithm>
 #include <cstring>
 
@@ -86,9 +88,7 @@ void LinkDecoder::fill_status(compass_msg_DeviceStatus& s, int64_t now_ns) const
   s.short_frames = c.short_frames;
   s.reconnects = reconnects_;
   s.link_load = link_load(now_ns);
-  const size_t n = std::min(last_error_.size(), sizeof s.last_error - 1);
-  std::memcpy(s.last_error, last_error_.data(), n);
-  s.last_error[n] = '\0';
+  copy_string(s.last_error, last_error_);
 }
 
 }  // namespace compass::bridge

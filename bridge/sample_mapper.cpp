@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "bridge/calibration_fields.hpp"
+#include "bridge/fixed_string.hpp"
 
 namespace compass::bridge {
 
@@ -27,13 +28,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kRadToDeg = 180.0 / M_PI;
-
-template <size_t N>
-void copy_string(char (&dst)[N], const std::string& src) {
-  const size_t n = std::min(src.size(), N - 1);
-  std::memcpy(dst, src.data(), n);
-  dst[n] = '\0';
-}
 
 template <class T>
 void set_times(T& s, const std::string& id, uint64_t device_us, int64_t host_ns, int64_t sample_ns) {

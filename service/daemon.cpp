@@ -12,7 +12,9 @@
 #include <thread>
 
 #include "bridge/command_mapping.hpp"
+#include "bridge/fixed_string.hpp"
 #include "bridge/qos_profiles.hpp"
+#include "bridge/rate_units.hpp"
 #include "core/estimator.hpp"
 #include "service/dds_profile_check.hpp"
 #include "service/log_limiter.hpp"
@@ -22,6 +24,8 @@ namespace compass::service {
 
 namespace asio = boost::asio;
 namespace qp = bridge::qos_profiles;
+using bridge::centi_hz;
+using bridge::copy_string;
 
 const char* linger_fragment() {
   // A deleted writer waits for its readers' acks up to WriterLingerDuration (1 s by default), one
@@ -31,17 +35,6 @@ const char* linger_fragment() {
 }
 
 namespace {
-
-template <std::size_t N>
-void copy_string(char (&dst)[N], const std::string& src) {
-  const std::size_t n = std::min(src.size(), N - 1);
-  std::memcpy(dst, src.data(), n);
-  dst[n] = '\0';
-}
-
-std::uint16_t centi_hz(double hz) {
-  return static_cast<std::uint16_t>(std::clamp(std::lround(hz * 100.0), 0L, 65535L));
-}
 
 const char* outcome_text(CommandOutcome o) {
   switch (o) {

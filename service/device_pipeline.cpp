@@ -2,31 +2,22 @@
 #include "service/device_pipeline.hpp"
 
 #include <spdlog/spdlog.h>
-#include <time.h>
 
 #include <cmath>
 #include <cstring>
 #include <type_traits>
 
+#include "bridge/fixed_string.hpp"
 #include "bridge/fusion/calibration_wire.hpp"
+#include "bridge/realtime_clock.hpp"
 #include "core/estimator.hpp"
 
 namespace compass::service {
 
+using bridge::copy_string;
+using bridge::realtime_ns;
+
 namespace {
-template <std::size_t N>
-void copy_string(char (&dst)[N], const std::string& src) {
-  const std::size_t n = std::min(src.size(), N - 1);
-  std::memcpy(dst, src.data(), n);
-  dst[n] = '\0';
-}
-
-std::int64_t realtime_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
 compass_msg_LinkState to_idl(LinkState s) {
   switch (s) {
     case LinkState::kOpening: return compass_msg_OPENING;

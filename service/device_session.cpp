@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include "bridge/rate_units.hpp"
+#include "bridge/realtime_clock.hpp"
 #include "core/estimator.hpp"
 
 namespace compass::service {
@@ -14,6 +16,8 @@ namespace asio = boost::asio;
 using protocol::Message;
 using protocol::MessageType;
 using Clock = std::chrono::steady_clock;
+using bridge::centi_hz;
+using bridge::realtime_ns;
 
 const char* link_state_name(LinkState state) {
   switch (state) {
@@ -28,12 +32,6 @@ const char* link_state_name(LinkState state) {
 }
 
 namespace {
-std::int64_t realtime_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
 void add(protocol::DecoderCounters& total, const protocol::DecoderCounters& c) {
   total.bytes += c.bytes;
   total.frames_ok += c.frames_ok;
@@ -56,10 +54,6 @@ std::string utc_time(std::int64_t realtime_ns) {
   char buf[32];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
   return buf;
-}
-
-std::uint16_t centi_hz(double hz) {
-  return static_cast<std::uint16_t>(std::clamp(std::lround(hz * 100.0), 0L, 65535L));
 }
 
 bool same_rates(const protocol::Rates& a, const protocol::Rates& b) {

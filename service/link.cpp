@@ -2,24 +2,17 @@
 // started in, so a completion that arrives after a close or a stop changes nothing.
 #include "service/link.hpp"
 
-#include <time.h>
-
 #include <boost/asio/connect.hpp>
 #include <boost/asio/write.hpp>
 
+#include "bridge/realtime_clock.hpp"
 #include "service/tty_open.hpp"
 
 namespace compass::service {
 
 namespace asio = boost::asio;
 
-namespace {
-std::int64_t realtime_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-}  // namespace
+using bridge::realtime_ns;
 
 std::shared_ptr<Link> Link::create(asio::io_context& io, LinkSettings settings, Callbacks callbacks) {
   return std::shared_ptr<Link>(new Link(io, std::move(settings), std::move(callbacks)));

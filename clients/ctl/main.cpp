@@ -22,6 +22,7 @@
 #include "calibration_file.hpp"
 #include "bridge/dds/reader.hpp"
 #include "bridge/dds/writer.hpp"
+#include "bridge/fixed_string.hpp"
 #include "bridge/identity_partition.hpp"
 #include "bridge/qos_profiles.hpp"
 #include "compass/version.hpp"
@@ -181,13 +182,8 @@ int main(int argc, char** argv) {
 
   char host[64] = {};
   gethostname(host, sizeof host - 1);
-  auto copy = [](char* dst, std::size_t size, const std::string& src) {
-    const std::size_t n = std::min(src.size(), size - 1);
-    std::memcpy(dst, src.data(), n);
-    dst[n] = '\0';
-  };
-  copy(req.device_id, sizeof req.device_id, device);
-  copy(req.client_id, sizeof req.client_id, "compass-ctl:" + std::string(host) + ":" + std::to_string(getpid()));
+  compass::bridge::copy_string(req.device_id, device);
+  compass::bridge::copy_string(req.client_id, "compass-ctl:" + std::string(host) + ":" + std::to_string(getpid()));
   req.request_id = static_cast<std::uint32_t>(std::chrono::steady_clock::now().time_since_epoch().count());
 
   try {
