@@ -18,9 +18,10 @@
 # dev -> libcompass-dev (idl/).
 include(GNUInstallDirs)
 
-set(compass_daemon_programs compass-sim compass-pki)
-set(compass_tool_programs compass-echo compass-replay compass-ctl compass-decode compass-top compass-record
-    compass-calibrate compass-eval compass-web)
+# Built programs only: compass-pki is a script, installed below.
+set(compass_daemon_programs compass-sim)
+set(compass_tool_programs compass-echo compass-replay compass-ctl compass-decode compass-top compass-calibrate
+    compass-eval compass-web)
 if(TARGET compassd)
   install(TARGETS compassd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR} COMPONENT daemon)
   set_property(GLOBAL APPEND PROPERTY COMPASS_INSTALLED_PROGRAMS compassd)  # tests/deploy builds them first
@@ -47,7 +48,6 @@ set(compass_program_summaries
   "compass-decode=decode a compassd protocol byte stream into JSON lines"
   "compass-sim=simulated compasses on ptys, stdout or TCP"
   "compass-top=live view of every compass on the DDS domain"
-  "compass-record=record compass topics from DDS"
   "compass-calibrate=calibrate a compass through compassd"
   "compass-eval=accuracy evaluations of the compass estimators"
   "compass-web=web dashboard and Prometheus metrics of the compasses on the DDS domain")

@@ -10,7 +10,6 @@ add_library(compass_fusion STATIC
   host_fusion.cpp
   imu_calibration.cpp
   mag_fit.cpp
-  simple_ahrs.cpp
   sphere_coverage.cpp
   thermal_fit.cpp)
 target_include_directories(compass_fusion PUBLIC ${PROJECT_SOURCE_DIR})
