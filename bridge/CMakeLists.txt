@@ -14,7 +14,7 @@ add_library(compass_bridge STATIC
   ros2_twins.cpp
   sample_mapper.cpp)
 target_include_directories(compass_bridge PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(compass_bridge PUBLIC compass_protocol compass_idl CycloneDDS::ddsc Boost::headers
+target_link_libraries(compass_bridge PUBLIC compass_protocol compass_core_headers compass_idl CycloneDDS::ddsc Boost::headers
   nlohmann_json::nlohmann_json Threads::Threads)
 set_target_properties(compass_bridge PROPERTIES POSITION_INDEPENDENT_CODE ON)
 compass_warnings(compass_bridge)

@@ -9,6 +9,7 @@
 
 #include "bridge/calibration_fields.hpp"
 #include "bridge/fixed_string.hpp"
+#include "core/device/calibration_apply.hpp"
 
 namespace compass::bridge {
 
@@ -65,28 +66,6 @@ double scale_from_f32(float f) {
   return d;
 }
 
-double wrap_360(double deg) {
-  double d = std::fmod(deg, 360.0);
-  if (d < 0) d += 360.0;
-  if (d >= 360.0) d -= 360.0;  // fmod of -tiny
-  return d;
-}
-
-EulerDeg euler_from_quaternion(const double q[4]) {
-  const double w = q[0], x = q[1], y = q[2], z = q[3];
-  // Rotation matrix body -> ENU, rows = world axes (E, N, U), columns = body axes (x, y, z).
-  const double r01 = 2 * (x * y - w * z);
-  const double r11 = 1 - 2 * (x * x + z * z);
-  const double r21 = 2 * (y * z + w * x);
-  const double r20 = 2 * (x * z - w * y);
-  const double r22 = 1 - 2 * (x * x + y * y);
-  EulerDeg e;
-  e.heading_deg = wrap_360(std::atan2(r01, r11) * kRadToDeg);  // forward (+y) projected: E over N
-  e.pitch_deg = std::asin(std::clamp(r21, -1.0, 1.0)) * kRadToDeg;
-  e.roll_deg = std::atan2(-r20, r22) * kRadToDeg;
-  return e;
-}
-
 double barometric_altitude_m(double pressure_pa) {
   if (!(pressure_pa > 0)) return kNaN;
   return 44330.77 * (1.0 - std::pow(pressure_pa / 101325.0, 0.190263));
@@ -102,27 +81,6 @@ void rotate_to_true_north(const double q[4], double declination_deg, double out[
   out[1] = sign * x;
   out[2] = sign * y;
   out[3] = sign * z;
-}
-
-void apply_mag_calibration(const protocol::CalibrationModel& c, const double m[3], double out[3]) {
-  double d[3], s[3];
-  for (int i = 0; i < 3; ++i) d[i] = m[i] - c.hard_iron_ut[i];
-  for (int i = 0; i < 3; ++i) s[i] = c.soft_iron[3 * i] * d[0] + c.soft_iron[3 * i + 1] * d[1] + c.soft_iron[3 * i + 2] * d[2];
-  // Rotate by the unit quaternion q: v' = v + 2w (u × v) + 2 u × (u × v), u = (x, y, z).
-  double w = c.mag_to_imu_wxyz[0], x = c.mag_to_imu_wxyz[1], y = c.mag_to_imu_wxyz[2], z = c.mag_to_imu_wxyz[3];
-  const double n = std::sqrt(w * w + x * x + y * y + z * z);
-  if (n > 0) {
-    w /= n;
-    x /= n;
-    y /= n;
-    z /= n;
-  } else {
-    w = 1;
-  }
-  const double t[3] = {2 * (y * s[2] - z * s[1]), 2 * (z * s[0] - x * s[2]), 2 * (x * s[1] - y * s[0])};
-  out[0] = s[0] + w * t[0] + (y * t[2] - z * t[1]);
-  out[1] = s[1] + w * t[1] + (z * t[0] - x * t[2]);
-  out[2] = s[2] + w * t[2] + (x * t[1] - y * t[0]);
 }
 
 std::string firmware_version_string(const protocol::DeviceInfo& d) {
@@ -337,7 +295,7 @@ compass_msg_RawMag SampleMapper::map_mag(const protocol::RawMag& r) const {
   for (int i = 0; i < 3; ++i) s.field_measured_ut[i] = r.mag_counts[i] * k;
   s.calibrated = have_calibration_ && calibration_.calibration_id != 0;
   if (s.calibrated) {
-    apply_mag_calibration(calibration_, s.field_measured_ut, s.field_calibrated_ut);
+    core::device::apply_mag_calibration(calibration_, s.field_measured_ut, s.field_calibrated_ut);
   } else {
     std::copy(s.field_measured_ut, s.field_measured_ut + 3, s.field_calibrated_ut);
   }

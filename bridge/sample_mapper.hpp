@@ -10,6 +10,7 @@
 #pragma once
 
 #include "bridge/device_time.hpp"
+#include "core/math/euler.hpp"
 #include "protocol/messages.hpp"
 
 #include "compass.h"
@@ -138,14 +139,10 @@ class SampleMapper {
 };
 
 // Helpers, public for tests and for host fusion output.
-// Own conventions: body x right, y forward, z up, q body -> ENU (w, x, y, z).
-struct EulerDeg {
-  double roll_deg;              // about body +y, positive = right side down
-  double pitch_deg;             // about body +x, positive = nose up
-  double heading_deg;           // clockwise from north to +y, [0, 360)
-};
-EulerDeg euler_from_quaternion(const double q_wxyz[4]);
-double wrap_360(double deg);
+// Own conventions: body x right, y forward, z up, q body -> ENU (w, x, y, z); core/math/euler.hpp.
+using core::math::EulerDeg;
+using core::math::euler_from_quaternion;
+using core::math::wrap_360;
 // A float scale factor as the decimal it was meant to be (1/100 f32 -> 0.01).
 double scale_from_f32(float f);
 // ISA barometric altitude (101325 Pa, 288.15 K at 0 m).
@@ -153,8 +150,6 @@ double barometric_altitude_m(double pressure_pa);
 // q body -> ENU with y to magnetic north  ->  with y to true north (east-positive declination):
 // turned about up by -declination, since headings grow clockwise.
 void rotate_to_true_north(const double q_magnetic_wxyz[4], double declination_deg, double q_true_wxyz[4]);
-// calibrated = R(q_mag_to_imu) · S · (measured − hard_iron)
-void apply_mag_calibration(const protocol::CalibrationModel& c, const double measured_ut[3], double out_ut[3]);
 std::string firmware_version_string(const protocol::DeviceInfo& d);
 std::string unique_id_hex(const uint8_t uid[12]);
 

@@ -22,34 +22,9 @@ bool finite3(const Vec3d& v) { return std::isfinite(v[0]) && std::isfinite(v[1])
 
 core::Vec3<double> cv(const Vec3d& v) { return {v[0], v[1], v[2]}; }
 
-double wrap360(double deg) {
-  double d = std::fmod(deg, 360.0);
-  if (d < 0) d += 360.0;
-  if (d >= 360.0) d -= 360.0;
-  return d;
-}
-
 bool is_identity(const CalibrationModel& c) { return c.id == 0; }
 
 }  // namespace
-
-EulerDeg euler_from_quaternion(const double q[4]) {
-  const double w = q[0], x = q[1], y = q[2], z = q[3];
-  // Rotation matrix body -> ENU (elements used below only).
-  const double r01 = 2 * (x * y - w * z);
-  const double r11 = 1 - 2 * (x * x + z * z);
-  const double r21 = 2 * (y * z + w * x);
-  const double r20 = 2 * (x * z - w * y);
-  const double r22 = 1 - 2 * (x * x + y * y);
-  EulerDeg e{};
-  e.pitch_deg = std::asin(std::fmax(-1.0, std::fmin(1.0, r21))) * kRadToDeg;
-  e.roll_deg = std::atan2(-r20, r22) * kRadToDeg;
-  // Heading of the horizontal projection of body +y, clockwise from north.
-  const double horiz = std::hypot(r01, r11);
-  e.heading_defined = horiz > 1e-6;
-  e.heading_deg = e.heading_defined ? wrap360(std::atan2(r01, r11) * kRadToDeg) : 0.0;
-  return e;
-}
 
 struct HostFusion::Impl {
   HostFusionSettings settings;
@@ -140,7 +115,7 @@ HostAttitude HostFusion::attitude() const {
   } else {
     a.host_flags |= kHostNoTrueHeading;
   }
-  a.heading_true_deg = wrap360(a.heading_magnetic_deg + a.declination_deg);
+  a.heading_true_deg = core::math::wrap_360(a.heading_magnetic_deg + a.declination_deg);
   // True ENU: turn the magnetic frame about up by -declination (heading grows clockwise).
   const double half = -a.declination_deg / kRadToDeg / 2;
   const double cz = std::cos(half), sz = std::sin(half);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "bridge/fusion/calibration_model.hpp"
+#include "core/math/euler.hpp"
 
 namespace compass::fusion {
 
@@ -132,12 +133,8 @@ class HostFusion {
   std::unique_ptr<Impl> impl_;
 };
 
-// Euler angles and heading from a body->ENU quaternion (w, x, y, z), the project's convention:
-// R = Rz(-heading) Rx(pitch) Ry(roll).
-struct EulerDeg {
-  double roll_deg, pitch_deg, heading_deg;
-  bool heading_defined;  // false within 1e-6 of |pitch| = 90°
-};
-EulerDeg euler_from_quaternion(const double q_wxyz[4]);
+// Euler angles and heading from a body->ENU quaternion: core/math/euler.hpp.
+using core::math::EulerDeg;
+using core::math::euler_from_quaternion;
 
 }  // namespace compass::fusion

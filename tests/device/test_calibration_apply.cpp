@@ -108,6 +108,29 @@ TEST(CalibrationApply, DeviceEqualsHostWithinFloatPrecision) {
               worst_gyro, worst_mag);
 }
 
+// compassd's sample mapper runs the device's formula in double (RawMag.field_calibrated_ut): it
+// equals host fusion's model of the same wire model to double precision, not only float's.
+TEST(CalibrationApply, DoubleInstantiationEqualsHostFusion) {
+  const protocol::CalibrationModel w = fusion::to_protocol(full_model());
+  const fusion::CalibrationModel cw = fusion::from_protocol(w);
+  const fusion::Vec3d samples[] = {{20.0, 5.0, -40.0}, {-35.0, 12.0, 18.0}, {0.3, -0.2, 9.81}};
+  for (const auto& v : samples) {
+    const double in[3] = {v[0], v[1], v[2]};
+    double mag[3], acc[3], gyro[3];
+    core::device::apply_mag_calibration(w, in, mag);
+    core::device::apply_acc_calibration(w, in, 31.0, acc);
+    core::device::apply_gyro_calibration(w, in, 31.0, gyro);
+    const fusion::Vec3d mh = fusion::apply_mag(cw, v);
+    const fusion::Vec3d ah = fusion::apply_acc(cw, v, 31.0);
+    const fusion::Vec3d gh = fusion::apply_gyro(cw, v, 31.0);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(mag[i], mh[i], 1e-9) << "mag i=" << i;
+      EXPECT_NEAR(acc[i], ah[i], 1e-9) << "acc i=" << i;
+      EXPECT_NEAR(gyro[i], gh[i], 1e-9) << "gyro i=" << i;
+    }
+  }
+}
+
 // The terms really act: the same sample at two temperatures, and a model without the 1.1 terms,
 // differ by what the tempco and the matrices say (guards against an apply that ignores them).
 TEST(CalibrationApply, TempcoAndMatricesChangeTheResult) {
