@@ -9,9 +9,9 @@
 // µs to CLOCK_REALTIME ns (the service's clock model); without one, sample_time = receive time.
 #pragma once
 
-#include "bridge/device_time.hpp"
 #include "core/math/euler.hpp"
 #include "protocol/messages.hpp"
+#include "protocol/time_unwrap.hpp"
 
 #include "compass.h"
 
@@ -106,7 +106,7 @@ class SampleMapper {
   const SampleMapperSettings& settings() const { return settings_; }
   const std::optional<protocol::DeviceInfo>& device_info() const { return info_; }
   const protocol::CalibrationModel& calibration() const { return calibration_; }
-  const DeviceTimeUnwrapper& time() const { return time_; }
+  const protocol::DeviceTimeUnwrapper& time() const { return time_; }
   const MapperCounters& counters() const { return counters_; }
 
  private:
@@ -121,7 +121,7 @@ class SampleMapper {
   void note_status_calibration_state(protocol::CalibrationState state, const SampleStamps& stamps);
 
   SampleMapperSettings settings_;
-  DeviceTimeUnwrapper time_;
+  protocol::DeviceTimeUnwrapper time_;
   std::optional<protocol::DeviceInfo> info_;
   struct Scales {
     double acc_m_s2, gyro_rad_s, imu_temp_c, mag_ut, pressure_pa, baro_temp_c;

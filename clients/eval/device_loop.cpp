@@ -9,6 +9,7 @@
 #include "core/device/flash_ab_storage.hpp"
 #include "core/device/sim_flash.hpp"
 #include "protocol/codec.hpp"
+#include "protocol/time_unwrap.hpp"
 #include "sim/sim_compass.hpp"
 #include "sim/sim_time.hpp"
 
@@ -69,22 +70,11 @@ bool run_device_simulation(const SimRunSettings& rs, const std::optional<protoco
   protocol::Encoder encoder;
   bool have_info = false;
   double acc_per_count = 0, gyro_per_count = 0, mag_per_count = 0, imu_temp_per_count = 0;
-  std::uint64_t last_us = 0;
-  bool have_t = false;
-  auto unwrap = [&](std::uint32_t t32) {
-    if (!have_t) {
-      have_t = true;
-      last_us = t32;
-      return last_us;
-    }
-    const auto delta = static_cast<std::int32_t>(t32 - static_cast<std::uint32_t>(last_us));
-    last_us = static_cast<std::uint64_t>(static_cast<std::int64_t>(last_us) + delta);
-    return last_us;
-  };
+  protocol::DeviceTimeUnwrapper unwrapper;  // as the receivers unwrap the 32-bit header time
   auto truth_at = [&](std::uint64_t t_us) { return to_sim_truth(unit.world().at(double(t_us) * 1e-6)); };
   auto sink = [&](const protocol::Message& m) {
     ++c.frames_ok;
-    const std::uint64_t t = unwrap(m.header.t_dev_us);
+    const std::uint64_t t = unwrapper.unwrap(m.header.t_dev_us);
     if (const auto* di = m.get<protocol::DeviceInfo>()) {
       acc_per_count = di->acc_m_s2_per_count;
       gyro_per_count = di->gyro_rad_s_per_count;

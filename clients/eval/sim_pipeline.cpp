@@ -7,6 +7,7 @@
 #include "core/drivers/qmi8658c.hpp"
 #include "protocol/codec.hpp"
 #include "protocol/messages.hpp"
+#include "protocol/time_unwrap.hpp"
 #include "sim/sim_compass.hpp"
 #include "sim/sim_time.hpp"
 
@@ -27,18 +28,23 @@ void imu_hook(void* ctx, const sim::ImuSampleRecord& r) {
   s->true_ns = r.true_ns;
 }
 
+// The simulated unit of a run: the same one for the run and for its distortion.
+sim::SimCompassSettings compass_settings(const SimRunSettings& rs) {
+  sim::SimCompassSettings cs;
+  cs.profile = rs.profile;
+  cs.seed = rs.seed;
+  cs.environment = rs.environment;
+  cs.errors = rs.errors;
+  return cs;
+}
+
 }  // namespace
 
 bool run_simulation(const SimRunSettings& rs, const std::function<void(const SimImu&)>& on_imu,
                     const std::function<void(const SimMag&)>& on_mag, SimRunCounters* counters,
                     std::string& error) {
   sim::SimClock clock(0.0);
-  sim::SimCompassSettings cs;
-  cs.profile = rs.profile;
-  cs.seed = rs.seed;
-  cs.environment = rs.environment;
-  cs.errors = rs.errors;
-  sim::SimCompass unit(cs, clock);
+  sim::SimCompass unit(compass_settings(rs), clock);
   ImuHookState hook;
   unit.imu().set_sample_hook(&imu_hook, &hook);
 
@@ -68,23 +74,12 @@ bool run_simulation(const SimRunSettings& rs, const std::function<void(const Sim
 
   // The host side: decoded messages back to SI, with the truth that travelled beside them.
   SimTruth pending_truth{};
-  // Unwrapping of the 32-bit header time: frames of different sensors may step back a little
-  // (each carries its own data-ready instant), so unwrap by the signed difference.
-  std::uint64_t last_us = 0;
-  bool have_t = false;
-  auto unwrap = [&](std::uint32_t t32) {
-    if (!have_t) {
-      have_t = true;
-      last_us = t32;
-      return last_us;
-    }
-    const auto delta = static_cast<std::int32_t>(t32 - static_cast<std::uint32_t>(last_us));
-    last_us = static_cast<std::uint64_t>(static_cast<std::int64_t>(last_us) + delta);
-    return last_us;
-  };
+  // The 32-bit header time as the receivers unwrap it: frames of different sensors may step back a
+  // little (each carries its own data-ready instant).
+  protocol::DeviceTimeUnwrapper unwrapper;
   auto sink = [&](const protocol::Message& m) {
     ++c.frames_ok;
-    const std::uint64_t t = unwrap(m.header.t_dev_us);
+    const std::uint64_t t = unwrapper.unwrap(m.header.t_dev_us);
     if (const auto* ri = m.get<protocol::RawImu>()) {
       SimImu s;
       s.t_dev_us = t;
@@ -156,12 +151,7 @@ bool run_simulation(const SimRunSettings& rs, const std::function<void(const Sim
 
 UnitDistortion unit_distortion(const SimRunSettings& rs) {
   sim::SimClock clock(0.0);
-  sim::SimCompassSettings cs;
-  cs.profile = rs.profile;
-  cs.seed = rs.seed;
-  cs.environment = rs.environment;
-  cs.errors = rs.errors;
-  sim::SimCompass unit(cs, clock);
+  sim::SimCompass unit(compass_settings(rs), clock);
   UnitDistortion d;
   const sim::V3 b = unit.errors().hard_iron_ut();
   d.hard_iron_ut = {b.x, b.y, b.z};

@@ -1,7 +1,7 @@
 // Protocol frames -> LinkDecoder -> SampleMapper: counts to SI with DEVICE_INFO's scales, the
 // calibration model on RAW_MAG, attitude angles, the 64-bit device time across the 32-bit wrap,
 // and what is dropped (and counted) before the scales or the time anchor are known.
-#include "bridge/device_time.hpp"
+#include "protocol/time_unwrap.hpp"
 #include "bridge/link_decoder.hpp"
 #include "bridge/sample_mapper.hpp"
 #include "protocol/codec.hpp"
@@ -186,7 +186,7 @@ TEST(Mapping, TelemetryWaitsForTheTimeAnchorWhenAttachedMidStream) {
 }
 
 TEST(DeviceTime, UnwrapsAcrossTheWrapAndToleratesSmallStepsBack) {
-  bridge::DeviceTimeUnwrapper u;
+  protocol::DeviceTimeUnwrapper u;
   u.restart(0xFFFF0000u);
   EXPECT_EQ(u.unwrap(0xFFFFF000u), 0xFFFFF000ull);
   EXPECT_EQ(u.unwrap(0x00000100u), 0x100000100ull);  // wrapped

@@ -18,7 +18,7 @@
 #include "../device/device_rig.hpp"
 #include "bridge/bridge_domain.hpp"
 #include "bridge/dds/reader.hpp"
-#include "bridge/device_time.hpp"
+#include "protocol/time_unwrap.hpp"
 #include "bridge/qos_profiles.hpp"
 #include "service/device_pipeline.hpp"
 
@@ -142,7 +142,7 @@ class PipelineRig {
   std::unique_ptr<DevicePipeline> pipeline_;
   std::shared_ptr<DeviceSession> session_;
   std::unique_ptr<test::DeviceRig> device_;
-  bridge::DeviceTimeUnwrapper unwrapper_;
+  protocol::DeviceTimeUnwrapper unwrapper_;
   bool have_info_ = false;
   std::uint64_t last_device_us_ = 0;
   std::optional<compass_msg_Calibration> calibration_;
