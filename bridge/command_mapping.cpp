@@ -3,7 +3,9 @@
 #include <cmath>
 
 #include "bridge/calibration_fields.hpp"
+#include "bridge/rate_units.hpp"
 #include "protocol/calibration_limits.hpp"
+#include "protocol/profiles.hpp"
 
 namespace compass::bridge {
 
@@ -33,6 +35,55 @@ bool near_identity(const double (&m)[9], double tolerance) {
 }
 
 }  // namespace
+
+std::optional<protocol::Message> command_message(const compass_msg_CommandRequest& req, std::uint64_t host_time_us,
+                                                 std::string* why) {
+  auto fail = [why](std::string reason) -> std::optional<protocol::Message> {
+    if (why) *why = std::move(reason);
+    return std::nullopt;
+  };
+  switch (req.kind) {
+    case compass_msg_GET_INFO: return protocol::make_message(protocol::GetInfo{});
+    case compass_msg_SET_RATES: {
+      protocol::SetRates sr{};
+      sr.rates = {centi_hz(req.imu_rate_hz),         centi_hz(req.mag_rate_hz),    centi_hz(req.attitude_rate_hz),
+                  centi_hz(req.environment_rate_hz), centi_hz(req.status_rate_hz), protocol::kInfoPeriodMs};
+      return protocol::make_message(sr);
+    }
+    case compass_msg_SET_ESTIMATOR: {
+      if (req.estimator_id > static_cast<std::uint8_t>(protocol::EstimatorId::kAhrs))
+        return fail("estimator_id must be 0 (none), 1 (thesis) or 2 (ahrs)");
+      protocol::SetEstimator se{};
+      se.estimator_id = static_cast<protocol::EstimatorId>(req.estimator_id);
+      return protocol::make_message(se);
+    }
+    case compass_msg_CALIBRATION_START: {
+      if (req.calibration_kind < static_cast<std::uint8_t>(protocol::CalibrationKind::kMagnetometer) ||
+          req.calibration_kind > static_cast<std::uint8_t>(protocol::CalibrationKind::kAccelerometer))
+        return fail("calibration_kind must be 1, 2 or 3");
+      protocol::StartCalibration sc{};
+      sc.kind = static_cast<protocol::CalibrationKind>(req.calibration_kind);
+      sc.duration_s = req.calibration_duration_s;
+      return protocol::make_message(sc);
+    }
+    case compass_msg_CALIBRATION_STORE: return protocol::make_message(protocol::SaveParams{});
+    case compass_msg_SET_CALIBRATION: {
+      std::string reason;
+      auto model = calibration_from_request(req, &reason);
+      if (!model) return fail("calibration model refused: " + reason);
+      protocol::SetCalibration sc{};
+      sc.model = *model;
+      return protocol::make_message(sc);
+    }
+    case compass_msg_REBOOT: return protocol::make_message(protocol::Reboot{});
+    case compass_msg_TIME_SYNC: {
+      protocol::TimeSync ts{};
+      ts.host_time_us = host_time_us;
+      return protocol::make_message(ts);
+    }
+  }
+  return fail("unknown command kind " + std::to_string(static_cast<int>(req.kind)));
+}
 
 std::optional<protocol::CalibrationModel> calibration_from_request(const compass_msg_CommandRequest& r,
                                                                    std::string* why) {

@@ -14,8 +14,7 @@
 #include "bridge/command_mapping.hpp"
 #include "bridge/fixed_string.hpp"
 #include "bridge/qos_profiles.hpp"
-#include "bridge/rate_units.hpp"
-#include "core/estimator.hpp"
+#include "bridge/realtime_clock.hpp"
 #include "service/dds_profile_check.hpp"
 #include "service/log_limiter.hpp"
 #include "service/logging.hpp"
@@ -24,7 +23,6 @@ namespace compass::service {
 
 namespace asio = boost::asio;
 namespace qp = bridge::qos_profiles;
-using bridge::centi_hz;
 using bridge::copy_string;
 
 const char* linger_fragment() {
@@ -490,62 +488,23 @@ void Daemon::handle_command(const compass_msg_CommandRequest& req, dds_instance_
       refuse(req, device_id, compass_msg_INVALID_REQUEST, why);
       return;
     }
-    protocol::Message m{};
+    // Policy first (rates that would silence the device), then the mapping's own checks.
     std::string invalid;
-    switch (req.kind) {
-      case compass_msg_GET_INFO: m = protocol::make_message(protocol::GetInfo{}); break;
-      case compass_msg_SET_RATES: {
-        invalid = rates_refusal(req.imu_rate_hz, req.mag_rate_hz, req.attitude_rate_hz, req.environment_rate_hz,
-                                req.status_rate_hz);
-        protocol::SetRates sr{};
-        sr.rates = {centi_hz(req.imu_rate_hz), centi_hz(req.mag_rate_hz), centi_hz(req.attitude_rate_hz),
-                    centi_hz(req.environment_rate_hz), centi_hz(req.status_rate_hz), 5000};
-        m = protocol::make_message(sr);
-        break;
+    if (req.kind == compass_msg_SET_RATES)
+      invalid = rates_refusal(req.imu_rate_hz, req.mag_rate_hz, req.attitude_rate_hz, req.environment_rate_hz,
+                              req.status_rate_hz);
+    std::string why;
+    const auto mapped = bridge::command_message(req, static_cast<std::uint64_t>(bridge::realtime_ns() / 1000), &why);
+    if (invalid.empty() && !mapped) invalid = why;
+    if (invalid.empty()) {
+      if (const auto* sc = mapped->get<protocol::SetCalibration>()) {
+        // A 1.0 device ignores the 1.1 terms (trailing bytes to it) and applies the diagonal part;
+        // its CALIBRATION echo then carries the defaults, so host fusion stays consistent with it.
+        const auto& info = dev->session->device_info();
+        if (info && info->proto_minor < 1 && !bridge::only_protocol10_terms(sc->model))
+          spdlog::warn("{}: device speaks protocol {}.{}: it will ignore calibration {:08x}'s misalignment, gyro "
+                       "matrix and tempcos", device_id, info->proto_major, info->proto_minor, sc->model.calibration_id);
       }
-      case compass_msg_SET_ESTIMATOR: {
-        if (req.estimator_id > 2) invalid = "estimator_id must be 0 (none), 1 (thesis) or 2 (ahrs)";
-        protocol::SetEstimator se{};
-        se.estimator_id = static_cast<core::EstimatorId>(req.estimator_id);
-        m = protocol::make_message(se);
-        break;
-      }
-      case compass_msg_CALIBRATION_START: {
-        if (req.calibration_kind < 1 || req.calibration_kind > 3) invalid = "calibration_kind must be 1, 2 or 3";
-        protocol::StartCalibration sc{};
-        sc.kind = static_cast<protocol::CalibrationKind>(req.calibration_kind);
-        sc.duration_s = req.calibration_duration_s;
-        m = protocol::make_message(sc);
-        break;
-      }
-      case compass_msg_CALIBRATION_STORE: m = protocol::make_message(protocol::SaveParams{}); break;
-      case compass_msg_SET_CALIBRATION: {
-        std::string why;
-        if (auto model = bridge::calibration_from_request(req, &why)) {
-          protocol::SetCalibration sc{};
-          sc.model = *model;
-          m = protocol::make_message(sc);
-          // A 1.0 device ignores the 1.1 terms (trailing bytes to it) and applies the diagonal part;
-          // its CALIBRATION echo then carries the defaults, so host fusion stays consistent with it.
-          const auto& info = dev->session->device_info();
-          if (info && info->proto_minor < 1 && !bridge::only_protocol10_terms(*model))
-            spdlog::warn("{}: device speaks protocol {}.{}: it will ignore calibration {:08x}'s misalignment, gyro "
-                         "matrix and tempcos", device_id, info->proto_major, info->proto_minor, model->calibration_id);
-        } else {
-          invalid = "calibration model refused: " + why;
-        }
-        break;
-      }
-      case compass_msg_REBOOT: m = protocol::make_message(protocol::Reboot{}); break;
-      case compass_msg_TIME_SYNC: {
-        protocol::TimeSync ts{};
-        timespec now{};
-        clock_gettime(CLOCK_REALTIME, &now);
-        ts.host_time_us = static_cast<std::uint64_t>(now.tv_sec) * 1000000u + static_cast<std::uint64_t>(now.tv_nsec) / 1000u;
-        m = protocol::make_message(ts);
-        break;
-      }
-      default: invalid = "unknown command kind " + std::to_string(static_cast<int>(req.kind));
     }
     if (!invalid.empty()) {
       limited_log(spdlog::level::warn, "command invalid", "command from {} for {} refused: {}", req.client_id,
@@ -556,6 +515,7 @@ void Daemon::handle_command(const compass_msg_CommandRequest& req, dds_instance_
     // Accepted commands are within their budget, so each gets its line: who, what, and (below) the result.
     const std::string sender =
         describe_sender(writer_identity(command_reader_->handle(), writer), req.client_id, domain_secured_);
+    const protocol::Message& m = *mapped;
     const std::string what = protocol::message_type_name(m.type());
     spdlog::info("command {} #{} from {} for {}", what, req.request_id, sender, device_id);
     dev->session->send_command(m, [this, req, device_id, sender, what](const CommandResult& r) {

@@ -22,6 +22,7 @@
 #include <string>
 
 #include "protocol/codec.hpp"
+#include "protocol/profiles.hpp"
 #include "service/capture.hpp"
 #include "service/clock_model.hpp"
 #include "service/config.hpp"
@@ -68,7 +69,7 @@ struct SessionSettings {
   std::chrono::milliseconds tick{50};               // state checks (stale, timeouts, syncs)
   std::chrono::milliseconds backoff_initial{100};
   std::chrono::milliseconds backoff_max{2000};
-  std::uint16_t info_period_ms = 5000;              // pushed with the rates
+  std::uint16_t info_period_ms = protocol::kInfoPeriodMs;  // pushed with the rates
   std::string capture_path;                         // empty: no capture
 };
 

@@ -22,28 +22,17 @@
 #include "calibration_file.hpp"
 #include "bridge/dds/reader.hpp"
 #include "bridge/dds/writer.hpp"
+#include "bridge/enum_names.hpp"
 #include "bridge/fixed_string.hpp"
 #include "bridge/identity_partition.hpp"
 #include "bridge/qos_profiles.hpp"
 #include "compass/version.hpp"
+#include "protocol/profiles.hpp"
 
 namespace qp = compass::bridge::qos_profiles;
 using namespace std::chrono_literals;
 
 namespace {
-const char* result_name(compass_msg_CommandResult r) {
-  switch (r) {
-    case compass_msg_ACK: return "ACK";
-    case compass_msg_NACK: return "NACK";
-    case compass_msg_TIMEOUT: return "TIMEOUT";
-    case compass_msg_COMMANDS_DISABLED: return "COMMANDS_DISABLED";
-    case compass_msg_UNKNOWN_DEVICE: return "UNKNOWN_DEVICE";
-    case compass_msg_LINK_DOWN: return "LINK_DOWN";
-    case compass_msg_INVALID_REQUEST: return "INVALID_REQUEST";
-  }
-  return "?";
-}
-
 const char* device_code_name(unsigned code) {
   static const char* names[] = {"ok", "unknown command", "bad argument", "busy", "not supported", "storage error", "bad magic"};
   return code < std::size(names) ? names[code] : "unknown code";
@@ -103,11 +92,13 @@ int main(int argc, char** argv) {
 
   compass_msg_CommandRequest req{};
   auto* rates = app.add_subcommand("set-rates", "set the stream rates (Hz, 0 = off)");
-  req.imu_rate_hz = 224.2;
-  req.mag_rate_hz = 100;
-  req.attitude_rate_hz = 100;
-  req.environment_rate_hz = 10;
-  req.status_rate_hz = 1;
+  // The defaults: the device's own at 230400 baud.
+  const compass::protocol::Rates& defaults = compass::protocol::kProfile230400;
+  req.imu_rate_hz = defaults.imu_rate_chz / 100.0;
+  req.mag_rate_hz = defaults.mag_rate_chz / 100.0;
+  req.attitude_rate_hz = defaults.attitude_rate_chz / 100.0;
+  req.environment_rate_hz = defaults.environment_rate_chz / 100.0;
+  req.status_rate_hz = defaults.status_rate_chz / 100.0;
   rates->add_option("--imu", req.imu_rate_hz, "RAW_IMU Hz")->capture_default_str();
   rates->add_option("--mag", req.mag_rate_hz, "RAW_MAG Hz")->capture_default_str();
   rates->add_option("--attitude", req.attitude_rate_hz, "ATTITUDE Hz")->capture_default_str();
@@ -168,11 +159,17 @@ int main(int argc, char** argv) {
   if (rates->parsed()) req.kind = compass_msg_SET_RATES;
   if (est->parsed()) {
     req.kind = compass_msg_SET_ESTIMATOR;
-    req.estimator_id = estimator == "thesis" ? 1 : estimator == "ahrs" ? 2 : 0;
+    using compass::protocol::EstimatorId;
+    req.estimator_id = static_cast<std::uint8_t>(estimator == "thesis" ? EstimatorId::kThesis
+                                                 : estimator == "ahrs" ? EstimatorId::kAhrs
+                                                                       : EstimatorId::kNone);
   }
   if (cal_start->parsed()) {
     req.kind = compass_msg_CALIBRATION_START;
-    req.calibration_kind = kind == "mag" ? 1 : kind == "gyro" ? 2 : 3;
+    using compass::protocol::CalibrationKind;
+    req.calibration_kind = static_cast<std::uint8_t>(kind == "mag"    ? CalibrationKind::kMagnetometer
+                                                     : kind == "gyro" ? CalibrationKind::kGyroBias
+                                                                      : CalibrationKind::kAccelerometer);
     req.calibration_duration_s = static_cast<std::uint16_t>(std::min(duration, 65535u));
   }
   if (cal_store->parsed()) req.kind = compass_msg_CALIBRATION_STORE;
@@ -240,7 +237,7 @@ int main(int argc, char** argv) {
         int exit_code = -1;
         replies.take_each([&](const compass_msg_CommandReply& reply, const dds_sample_info_t& si) {
           if (!si.valid_data || reply.request_id != r.request_id || std::strcmp(reply.client_id, r.client_id) != 0) return;
-          std::cout << reply.device_id << ": " << result_name(reply.result);
+          std::cout << reply.device_id << ": " << compass::bridge::enum_name(reply.result);
           if (reply.result == compass_msg_NACK) {
             std::cout << " (device code " << unsigned{reply.device_code} << ": " << device_code_name(reply.device_code) << ")";
           }

@@ -12,9 +12,12 @@ namespace compass::protocol {
 // for command replies, CALIBRATION and TEXT.
 inline constexpr double kMaxLineShare = 0.75;
 
-inline constexpr Rates kProfile230400{22420, 10000, 10000, 1000, 100, 5000};  // the default
-inline constexpr Rates kProfile115200{11210, 5000, 5000, 1000, 100, 5000};
-inline constexpr Rates kProfile9600{0, 1000, 1000, 100, 100, 5000};  // no raw IMU
+// DEVICE_INFO's period in every profile, and what compassd asks for with the rates.
+inline constexpr std::uint16_t kInfoPeriodMs = 5000;
+
+inline constexpr Rates kProfile230400{22420, 10000, 10000, 1000, 100, kInfoPeriodMs};  // the default
+inline constexpr Rates kProfile115200{11210, 5000, 5000, 1000, 100, kInfoPeriodMs};
+inline constexpr Rates kProfile9600{0, 1000, 1000, 100, 100, kInfoPeriodMs};  // no raw IMU
 
 // The profile for a line rate: the richest one that fits.
 constexpr Rates line_profile(std::uint32_t baud) {

@@ -501,9 +501,82 @@ TEST(Mapping, HostileValuesMapWithoutUndefinedBehaviour) {
 }  // namespace compass
 
 #include "bridge/command_mapping.hpp"
+#include "bridge/enum_names.hpp"
 
 namespace compass {
 namespace {
+
+// Every command kind becomes its protocol message here (compassd sends what this returns).
+TEST(CommandMapping, EachKindBecomesItsProtocolMessage) {
+  compass_msg_CommandRequest r{};
+  std::string why;
+  r.kind = compass_msg_SET_RATES;
+  r.imu_rate_hz = 224.2;
+  r.mag_rate_hz = 100;
+  r.attitude_rate_hz = 50.004;  // rounded to centi-Hz
+  r.environment_rate_hz = 1000;  // beyond 16 bits of centi-Hz: clamped
+  r.status_rate_hz = 0;
+  auto m = bridge::command_message(r, 0, &why);
+  ASSERT_TRUE(m && m->get<protocol::SetRates>());
+  const protocol::Rates& rates = m->get<protocol::SetRates>()->rates;
+  EXPECT_EQ(rates.imu_rate_chz, 22420);
+  EXPECT_EQ(rates.mag_rate_chz, 10000);
+  EXPECT_EQ(rates.attitude_rate_chz, 5000);
+  EXPECT_EQ(rates.environment_rate_chz, 65535);
+  EXPECT_EQ(rates.status_rate_chz, 0);
+  EXPECT_EQ(rates.info_period_ms, 5000);
+
+  r = {};
+  r.kind = compass_msg_SET_ESTIMATOR;
+  r.estimator_id = 1;
+  m = bridge::command_message(r, 0, &why);
+  ASSERT_TRUE(m && m->get<protocol::SetEstimator>());
+  EXPECT_EQ(m->get<protocol::SetEstimator>()->estimator_id, protocol::EstimatorId::kThesis);
+  r.estimator_id = 3;
+  EXPECT_FALSE(bridge::command_message(r, 0, &why));
+  EXPECT_EQ(why, "estimator_id must be 0 (none), 1 (thesis) or 2 (ahrs)");
+
+  r = {};
+  r.kind = compass_msg_CALIBRATION_START;
+  r.calibration_kind = 2;
+  r.calibration_duration_s = 30;
+  m = bridge::command_message(r, 0, &why);
+  ASSERT_TRUE(m && m->get<protocol::StartCalibration>());
+  EXPECT_EQ(m->get<protocol::StartCalibration>()->kind, protocol::CalibrationKind::kGyroBias);
+  EXPECT_EQ(m->get<protocol::StartCalibration>()->duration_s, 30);
+  for (uint8_t bad : {uint8_t{0}, uint8_t{4}}) {
+    r.calibration_kind = bad;
+    EXPECT_FALSE(bridge::command_message(r, 0, &why));
+    EXPECT_EQ(why, "calibration_kind must be 1, 2 or 3");
+  }
+
+  r = {};
+  r.kind = compass_msg_TIME_SYNC;
+  m = bridge::command_message(r, 1'700'000'000'123'456ULL, &why);
+  ASSERT_TRUE(m && m->get<protocol::TimeSync>());
+  EXPECT_EQ(m->get<protocol::TimeSync>()->host_time_us, 1'700'000'000'123'456ULL);
+
+  const std::pair<compass_msg_CommandKind, protocol::MessageType> plain[] = {
+      {compass_msg_GET_INFO, protocol::MessageType::kGetInfo},
+      {compass_msg_CALIBRATION_STORE, protocol::MessageType::kSaveParams},
+      {compass_msg_REBOOT, protocol::MessageType::kReboot}};
+  for (const auto& [kind, type] : plain) {
+    r = {};
+    r.kind = kind;
+    m = bridge::command_message(r, 0, &why);
+    ASSERT_TRUE(m) << bridge::enum_name(kind);
+    EXPECT_EQ(m->type(), type) << bridge::enum_name(kind);
+  }
+
+  r = {};
+  r.kind = compass_msg_SET_CALIBRATION;  // all zero: not a unit quaternion
+  EXPECT_FALSE(bridge::command_message(r, 0, &why));
+  EXPECT_EQ(why.rfind("calibration model refused: ", 0), 0u) << why;
+
+  r.kind = static_cast<compass_msg_CommandKind>(42);
+  EXPECT_FALSE(bridge::command_message(r, 0, &why));
+  EXPECT_EQ(why, "unknown command kind 42");
+}
 
 TEST(CommandMapping, SetCalibrationRoundTripsAndRefusesInsaneModels) {
   protocol::CalibrationModel m;
