@@ -74,6 +74,7 @@ Daemon::Daemon(asio::io_context& io, Config config, DaemonOptions options)
       watchdog_(io, notifier_) {
   if (options_.hostname.empty()) options_.hostname = local_hostname();
   publisher_id_ = options_.hostname + ":" + std::to_string(getpid());
+  duplicates_ = bridge::DuplicateIdWatch(publisher_id_);
 }
 
 Daemon::~Daemon() { stop(); }
@@ -206,6 +207,7 @@ void Daemon::start_device(const DeviceConfig& config) {
                ss.capture_path.empty() ? "" : ", capturing to " + ss.capture_path);
   dev.session->start();
   devices_.emplace(config.name, std::move(dev));
+  note_own_devices();
 }
 
 void Daemon::stop_device(const std::string& name) {
@@ -214,6 +216,7 @@ void Daemon::stop_device(const std::string& name) {
   it->second.session->stop();
   it->second.pipeline->unregister_all();
   devices_.erase(it);
+  note_own_devices();
   spdlog::info("device {} removed", name);
 }
 
@@ -337,24 +340,39 @@ Daemon::Device* Daemon::find_device(const std::string& id_or_name) {
   return nullptr;
 }
 
-// Another daemon publishing DeviceInfo under one of our device_ids: reported, never merged.
+// Another daemon publishing DeviceInfo under one of our device_ids: reported, never merged; the
+// report ends when that daemon leaves.
 void Daemon::on_device_infos() {
   if (!info_reader_) return;
+  const std::int64_t now_ns = bridge::realtime_ns();
   info_reader_->take_each([&](const compass_msg_DeviceInfo& info, const dds_sample_info_t& si) {
     if (!si.valid_data) return;
     if (publisher_id_ == info.publisher) return;
     peer_names_.seen(info.device_name, info.publisher);
-    for (auto& [name, dev] : devices_) {
-      if (dev.session->device_id() != info.device_id) continue;
-      if (!dev.pipeline->duplicate()) {
-        spdlog::error("device {}: device_id {} is also published by {} (port {}); set a unique device_id in the "
-                      "configuration",
-                      name, info.device_id, info.publisher, info.port);
-      }
-      dev.pipeline->set_duplicate(true);
-      dev.pipeline->publish_status();
+    const auto claim = duplicates_.observe(info, si.publication_handle, now_ns);
+    if (!claim) return;
+    for (const auto& [name, dev] : devices_) {
+      if (dev.session->device_id() != claim->device_id) continue;
+      spdlog::error("device {}: device_id {} is also published by {} (port {}); set a unique device_id in the "
+                    "configuration",
+                    name, claim->device_id, claim->other_publisher, claim->other_port);
     }
   });
+  duplicates_.forget_unmatched(info_reader_->handle());
+  for (auto& [name, dev] : devices_) {
+    const bool duplicate = duplicates_.claimed_elsewhere(dev.session->device_id(), now_ns);
+    if (duplicate == dev.pipeline->duplicate()) continue;
+    if (!duplicate)
+      spdlog::info("device {}: device_id {} is no longer published by another daemon", name, dev.session->device_id());
+    dev.pipeline->set_duplicate(duplicate);
+    dev.pipeline->publish_status();
+  }
+}
+
+void Daemon::note_own_devices() {
+  std::set<std::string> ids;
+  for (const auto& [name, dev] : devices_) ids.insert(dev.session->device_id());
+  duplicates_.set_own_devices(std::move(ids));
 }
 
 // A refusal costs a reply instance and a sample on the wire: a flood of bad requests would make

@@ -17,6 +17,7 @@
 #include "bridge/dds/asio_listener.hpp"
 #include "bridge/dds/reader.hpp"
 #include "bridge/dds/writer.hpp"
+#include "bridge/duplicate_watch.hpp"
 #include "service/capped_reader.hpp"
 #include "service/command_guard.hpp"
 #include "service/command_replies.hpp"
@@ -92,6 +93,7 @@ class Daemon {
   void on_command_requests();
   void on_device_infos();
   void poll_foreign_writers();
+  void note_own_devices();  // the device_ids the duplicate watch looks for
   void handle_command(const compass_msg_CommandRequest& req, dds_instance_handle_t writer);
   void assess_exposure(const std::string& cyclone_config);
   void refuse(const compass_msg_CommandRequest& request, const std::string& device_id,
@@ -119,6 +121,7 @@ class Daemon {
   std::unique_ptr<ForeignWriterWatch> foreign_;
   CommandGuard command_guard_;
   PeerDeviceNames peer_names_;
+  bridge::DuplicateIdWatch duplicates_{std::string{}};  // fed by info_reader_; own publisher set at construction
   bool domain_secured_ = false;    // the profile has a DDS Security section
   bool domain_loopback_only_ = false;  // every interface in the profile is loopback
   std::map<std::string, Device> devices_;  // by name

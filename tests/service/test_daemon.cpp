@@ -246,7 +246,7 @@ TEST_F(DaemonTest, CommandsAreForwardedAndAnswered) {
   daemon.stop();
 }
 
-TEST_F(DaemonTest, CommandsDisabledByDefaultAndDuplicateIdsReported) {
+TEST_F(DaemonTest, CommandsDisabledByDefaultAndDuplicateIdsReportedUntilTheOtherDaemonLeaves) {
   asio::io_context io;
   Sim a(io), b(io);
   a.dev.stream(10ms);
@@ -283,6 +283,11 @@ TEST_F(DaemonTest, CommandsDisabledByDefaultAndDuplicateIdsReported) {
   ASSERT_TRUE(run_until(io, [&] {
     return d1.device("a")->duplicate() && d2.device("b")->duplicate();
   }, 8s));
+  EXPECT_NE(std::string(d1.device("a")->build_status().last_error).find("also published by another daemon"),
+            std::string::npos);
   d2.stop();
+  // The other daemon has left (its DeviceInfo writer is gone): the report ends.
+  EXPECT_TRUE(run_until(io, [&] { return !d1.device("a")->duplicate(); }, 8s));
+  EXPECT_FALSE(d1.device("a")->build_status().duplicate_device_id);
   d1.stop();
 }
