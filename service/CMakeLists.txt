@@ -1,5 +1,6 @@
 # service: compassd. compass_service_base holds everything that needs no protocol and no DDS
-# (configuration, links, clock model, capture, systemd), so it is unit-tested on its own.
+# (configuration, links, clock model, systemd), so it is unit-tested on its own. The capture format
+# is bridge/capture (compass_capture), shared with compass-replay.
 add_library(compass_service_base STATIC
   config.cpp
   nmea_sentence.cpp
@@ -7,8 +8,7 @@ add_library(compass_service_base STATIC
   clock_model.cpp
   systemd_notify.cpp
   tty_open.cpp
-  link.cpp
-  capture.cpp)
+  link.cpp)
 compass_warnings(compass_service_base)
 target_include_directories(compass_service_base PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(compass_service_base PUBLIC BOOST_ASIO_NO_DEPRECATED)
@@ -17,7 +17,7 @@ target_link_libraries(compass_service_base PUBLIC PkgConfig::TOMLPP PkgConfig::S
 # The device session: link + protocol decoder + handshake/state machine, and the logger. Still no DDS.
 add_library(compass_session STATIC device_session.cpp logging.cpp)
 compass_warnings(compass_session)
-target_link_libraries(compass_session PUBLIC compass_service_base compass_protocol spdlog::spdlog)
+target_link_libraries(compass_session PUBLIC compass_service_base compass_capture compass_protocol spdlog::spdlog)
 
 # The daemon: sessions + pipelines (mapping, host fusion, cross-check, publishing) + DDS commands.
 add_library(compass_daemon STATIC device_pipeline.cpp daemon.cpp daemon_hotplug.cpp hotplug_watch.cpp simulation.cpp

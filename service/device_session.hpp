@@ -21,15 +21,18 @@
 #include <optional>
 #include <string>
 
+#include "bridge/capture/capture.hpp"
 #include "protocol/codec.hpp"
 #include "protocol/profiles.hpp"
-#include "service/capture.hpp"
 #include "service/clock_model.hpp"
 #include "service/config.hpp"
 #include "protocol/time_unwrap.hpp"
 #include "service/link.hpp"
 
 namespace compass::service {
+
+using capture::CaptureRecordKind;
+using capture::CaptureWriter;
 
 enum class LinkState { kOpening, kHandshake, kStreaming, kStale, kDisconnected, kIncompatible };
 const char* link_state_name(LinkState state);

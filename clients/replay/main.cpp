@@ -1,5 +1,5 @@
 // compass-replay FILE [--pty | --stdout] [--speed X]: plays the device → host bytes of a capture
-// (service/CAPTURE.md) with their recorded timing, as gpsfake does for gpsd. --pty creates a
+// (bridge/capture/CAPTURE.md) with their recorded timing, as gpsfake does for gpsd. --pty creates a
 // pseudo-terminal, prints {"device":NAME,"pty":PATH,"link":LINK} like compass-sim, waits until a
 // program opens it, plays, and keeps the pty open --hold seconds before closing it (an unplug).
 // Bytes the daemon writes (GET_INFO, SET_RATES, ...) are read and discarded: a recording cannot
@@ -21,10 +21,10 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "service/capture.hpp"
+#include "bridge/capture/capture.hpp"
 #include "compass/version.hpp"
 
-using namespace compass::service;
+using namespace compass::capture;
 using Clock = std::chrono::steady_clock;
 
 namespace {

@@ -12,7 +12,7 @@ compass_gtest(NAME test_compassd_sigstop SOURCES test_compassd_sigstop.cpp LIBS 
 add_dependencies(test_compassd_sigstop ${compass_integration_programs})
 compass_gtest(NAME test_compassd_cli SOURCES test_compassd_cli.cpp LABELS integration TIMEOUT 60)
 add_dependencies(test_compassd_cli compassd)
-compass_gtest(NAME test_replay_hostile SOURCES test_replay_hostile.cpp LIBS compass_service_base LABELS integration TIMEOUT 120)
+compass_gtest(NAME test_replay_hostile SOURCES test_replay_hostile.cpp LIBS compass_capture LABELS integration TIMEOUT 120)
 add_dependencies(test_replay_hostile compass-replay)
 compass_gtest(NAME test_replay_golden SOURCES test_replay_golden.cpp LIBS nlohmann_json::nlohmann_json LABELS integration TIMEOUT 120)
 add_dependencies(test_replay_golden ${compass_integration_programs})

@@ -10,11 +10,11 @@
 #include <limits>
 
 #include "child_process.hpp"
-#include "service/capture.hpp"
+#include "bridge/capture/capture.hpp"
 #include "test_env.hpp"
 
 using namespace compass::test;
-using namespace compass::service;
+using namespace compass::capture;
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 

@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "service/capture.hpp"
+#include "bridge/capture/capture.hpp"
 
-using namespace compass::service;
+using namespace compass::capture;
 
 namespace {
 std::string temp_file(const char* name) {

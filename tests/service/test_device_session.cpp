@@ -307,7 +307,7 @@ TEST(DeviceSession, CaptureRecordsWhatWasReadAndWritten) {
   ASSERT_TRUE(run_until(io, [&] { return sink.count(protocol::MessageType::kRawImu) >= 20; }, 2s));
   session->stop();
 
-  CaptureReader reader;
+  compass::capture::CaptureReader reader;
   std::string err;
   ASSERT_TRUE(reader.open(s.capture_path, err)) << err;
   EXPECT_NE(reader.header_json().find("\"device\":\"dev0\""), std::string::npos);

@@ -1,10 +1,10 @@
-// Reading and writing the capture format (service/CAPTURE.md).
-#include "service/capture.hpp"
+// Reading and writing the capture format (CAPTURE.md).
+#include "bridge/capture/capture.hpp"
 
 #include <cerrno>
 #include <cstring>
 
-namespace compass::service {
+namespace compass::capture {
 
 namespace {
 constexpr std::uint32_t kMaxHeader = 1u << 16;
@@ -142,4 +142,4 @@ std::optional<CaptureRecord> CaptureReader::next() {
   return rec;
 }
 
-}  // namespace compass::service
+}  // namespace compass::capture

@@ -1,6 +1,7 @@
 // Capture files: the raw bytes of one device link with the host time each chunk was read, plus the
 // bytes compassd sent and link events, so compass-replay can feed a recording back through a pty
-// with its original timing. Format in service/CAPTURE.md (little-endian, append-only records).
+// with its original timing. Format in CAPTURE.md beside this file (little-endian, append-only records).
+// Its own small library (compass_capture): compassd writes captures, compass-replay reads them.
 #pragma once
 
 #include <cstdint>
@@ -10,7 +11,7 @@
 #include <string>
 #include <vector>
 
-namespace compass::service {
+namespace compass::capture {
 
 inline constexpr char kCaptureMagic[8] = {'C', 'C', 'A', 'P', 'T', 'U', 'R', '1'};
 inline constexpr std::uint32_t kCaptureVersion = 1;
@@ -72,4 +73,4 @@ class CaptureReader {
   std::uint64_t offset_ = 0;  // of the next record
 };
 
-}  // namespace compass::service
+}  // namespace compass::capture
