@@ -7,11 +7,34 @@
 
 namespace compass::bridge {
 
-void LinkDecoder::reconnected() {
-  ++reconnects_;
+namespace {
+using C = protocol::DecoderCounters;
+constexpr LinkErrorKind kKinds[] = {
+    {&C::skipped_bytes, "framing", "bytes before the first frame delimiter (attached mid-frame)",
+     "bytes before the first frame delimiter", false},
+    {&C::truncated_tail, "framing", "partial frame at the end of a connection", "partial frames at the end of a connection",
+     true},
+    {&C::seq_gaps, "sequence", "frames lost", "sequence gaps", true},
+    {&C::unknown_type, "protocol", "frame of an unknown message type", "unknown message types", true},
+    {&C::bad_version, "protocol", "frame of another protocol major version", "frames of another protocol version", true},
+    {&C::short_frames, "framing", "frame shorter than its header and CRC", "short frames", true},
+    {&C::oversize, "framing", "oversize frame (no delimiter within the bound)", "oversize frames", true},
+    {&C::cobs_errors, "cobs", "malformed COBS frame", "COBS errors", true},
+    {&C::crc_errors, "crc", "CRC-32C mismatch", "CRC errors", true},
+};
+}  // namespace
+
+std::span<const LinkErrorKind> link_error_kinds() { return kKinds; }
+
+void LinkDecoder::connection_ended() {
   decoder_.finish();  // a partial frame from before the reopen is a truncated tail, not garbage
   decoder_.reset_sequence();
   note_errors();
+}
+
+void LinkDecoder::reconnected() {
+  ++reconnects_;
+  connection_ended();
 }
 
 uint64_t LinkDecoder::resyncs() const {
@@ -40,25 +63,12 @@ double LinkDecoder::link_load(int64_t now_ns) const {
 void LinkDecoder::note_errors() {
   const auto& c = decoder_.counters();
   const uint64_t offset = decoder_.last_frame().offset;
-  struct Kind {
-    uint64_t now, before;
-    const char* what;
-  };
-  const Kind kinds[] = {
-      {c.crc_errors, seen_.crc_errors, "CRC-32C mismatch"},
-      {c.cobs_errors, seen_.cobs_errors, "malformed COBS frame"},
-      {c.short_frames, seen_.short_frames, "frame shorter than its header, CRC or payload type"},
-      {c.oversize, seen_.oversize, "oversize frame (no delimiter within 255 bytes)"},
-      {c.unknown_type, seen_.unknown_type, "frame of an unknown message type (skipped)"},
-      {c.bad_version, seen_.bad_version, "frame of an incompatible protocol major version"},
-      {c.seq_gaps, seen_.seq_gaps, "sequence gap (frames lost)"},
-      {c.skipped_bytes, seen_.skipped_bytes, "bytes before the first frame delimiter (attached mid-frame)"},
-      {c.truncated_tail, seen_.truncated_tail, "partial frame at the end of a connection"},
-  };
-  for (unsigned i = 0; i < sizeof kinds / sizeof kinds[0]; ++i) {
-    const Kind& k = kinds[i];
-    if (k.now == k.before) continue;
-    last_error_ = std::string(k.what) + " (" + std::to_string(k.now) + " so far, near byte " +
+  for (unsigned i = 0; i < std::size(kKinds); ++i) {
+    const LinkErrorKind& k = kKinds[i];
+    const uint64_t now = c.*k.counter;
+    if (now == seen_.*k.counter) continue;
+    if (k.damage) newest_ = LinkError{&k, now};
+    last_error_ = std::string(k.what) + " (" + std::to_string(now) + " so far, near byte " +
                   std::to_string(offset) + " of the stream)";
     if (!(reported_kinds_ & (1u << i))) {
       reported_kinds_ |= 1u << i;
@@ -66,6 +76,12 @@ void LinkDecoder::note_errors() {
     }
   }
   seen_ = c;
+}
+
+std::optional<LinkError> LinkDecoder::take_newest_error() {
+  std::optional<LinkError> out;
+  out.swap(newest_);
+  return out;
 }
 
 std::optional<std::string> LinkDecoder::take_new_error() {

@@ -14,10 +14,11 @@ target_include_directories(compass_service_base PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(compass_service_base PUBLIC BOOST_ASIO_NO_DEPRECATED)
 target_link_libraries(compass_service_base PUBLIC PkgConfig::TOMLPP PkgConfig::SYSTEMD Threads::Threads)
 
-# The device session: link + protocol decoder + handshake/state machine, and the logger. Still no DDS.
+# The device session: link + the bridge's link decoder + handshake/state machine, and the logger.
+# No DDS entity: of compass_bridge it uses the LinkDecoder only.
 add_library(compass_session STATIC device_session.cpp logging.cpp)
 compass_warnings(compass_session)
-target_link_libraries(compass_session PUBLIC compass_service_base compass_capture compass_protocol spdlog::spdlog)
+target_link_libraries(compass_session PUBLIC compass_service_base compass_capture compass_bridge spdlog::spdlog)
 
 # The daemon: sessions + pipelines (mapping, host fusion, cross-check, publishing) + DDS commands.
 add_library(compass_daemon STATIC device_pipeline.cpp daemon.cpp daemon_hotplug.cpp hotplug_watch.cpp simulation.cpp

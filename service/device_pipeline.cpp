@@ -288,22 +288,11 @@ compass_msg_DeviceStatus DevicePipeline::build_status() const {
   if (!session_) return st;
   const DeviceSession& s = *session_;
   st.link_state = to_idl(s.state());
+  s.link_decoder().fill_status(st, realtime_ns());  // link counters, reconnects and load
+  // The session's last error (with its time and kind), not the decoder's own wording.
   std::string error = s.last_error();
   if (duplicate_) error = "device_id " + settings_.device.device_id + " is also published by another daemon";
   copy_string(st.last_error, error);
-  const auto c = s.counters();
-  st.bytes_received = c.decoder.bytes;
-  st.frames_ok = c.decoder.frames_ok;
-  st.crc_errors = c.decoder.crc_errors;
-  st.cobs_errors = c.decoder.cobs_errors;
-  st.resyncs = c.decoder.crc_errors + c.decoder.cobs_errors + c.decoder.short_frames + c.decoder.oversize;
-  st.sequence_gaps = c.decoder.seq_gaps;
-  st.frames_lost = c.decoder.frames_lost;
-  st.unknown_types = c.decoder.unknown_type;
-  st.bad_versions = c.decoder.bad_version;
-  st.short_frames = c.decoder.short_frames;
-  st.reconnects = c.reconnects;
-  st.link_load = s.link_load();
   const ClockState clock = s.clock();
   st.clock_offset_ns = static_cast<std::int64_t>(clock.offset_ns);
   st.clock_drift_ppm = clock.drift_ppm;
@@ -325,25 +314,17 @@ void DevicePipeline::publish_status() {
 // the counters of DeviceStatus (and at debug level).
 void DevicePipeline::log_new_errors() {
   if (!session_) return;
-  const auto c = session_->counters().decoder;
-  struct Kind {
-    const char* name;
-    std::uint64_t now, before;
-  };
-  const Kind kinds[] = {{"CRC errors", c.crc_errors, logged_.crc_errors},
-                        {"COBS errors", c.cobs_errors, logged_.cobs_errors},
-                        {"short frames", c.short_frames, logged_.short_frames},
-                        {"oversize frames", c.oversize, logged_.oversize},
-                        {"unknown message types", c.unknown_type, logged_.unknown_type},
-                        {"frames of another protocol version", c.bad_version, logged_.bad_version},
-                        {"sequence gaps", c.seq_gaps, logged_.seq_gaps}};
-  for (std::size_t i = 0; i < std::size(kinds); ++i) {
-    if (kinds[i].now == kinds[i].before) continue;
+  const auto& c = session_->link_decoder().counters();
+  const auto kinds = bridge::link_error_kinds();
+  for (std::size_t i = 0; i < kinds.size(); ++i) {
+    const bridge::LinkErrorKind& k = kinds[i];
+    const std::uint64_t now = c.*k.counter, before = logged_.*k.counter;
+    if (!k.damage || now == before) continue;
     const bool first = (logged_kinds_ & (1u << i)) == 0;
     logged_kinds_ |= 1u << i;
     spdlog::log(first ? spdlog::level::warn : spdlog::level::debug,
                 "{} on {}: {} new {} (total {}, {} frames ok){}", settings_.device.name, settings_.device.port,
-                kinds[i].now - kinds[i].before, kinds[i].name, kinds[i].now, c.frames_ok,
+                now - before, k.plural, now, c.frames_ok,
                 first ? "; further ones are counted in compass/device_status" : "");
   }
   logged_ = c;

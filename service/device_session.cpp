@@ -32,21 +32,6 @@ const char* link_state_name(LinkState state) {
 }
 
 namespace {
-void add(protocol::DecoderCounters& total, const protocol::DecoderCounters& c) {
-  total.bytes += c.bytes;
-  total.frames_ok += c.frames_ok;
-  total.crc_errors += c.crc_errors;
-  total.cobs_errors += c.cobs_errors;
-  total.short_frames += c.short_frames;
-  total.oversize += c.oversize;
-  total.unknown_type += c.unknown_type;
-  total.bad_version += c.bad_version;
-  total.seq_gaps += c.seq_gaps;
-  total.frames_lost += c.frames_lost;
-  total.skipped_bytes += c.skipped_bytes;
-  total.truncated_tail += c.truncated_tail;
-}
-
 std::string utc_time(std::int64_t realtime_ns) {
   const std::time_t t = static_cast<std::time_t>(realtime_ns / 1'000'000'000);
   std::tm tm{};
@@ -68,6 +53,13 @@ std::optional<core::EstimatorId> estimator_id(const std::optional<std::string>& 
   if (*name == "ahrs") return core::EstimatorId::kAhrs;
   return core::EstimatorId::kNone;
 }
+
+bridge::LinkDecoderSettings decoder_settings(const DeviceConfig& dev) {
+  bridge::LinkDecoderSettings s;
+  s.baud = dev.port_kind == PortKind::kTcp ? 0 : dev.baud;  // a TCP link has no line to load
+  s.load_window_ns = 1'000'000'000;
+  return s;
+}
 }  // namespace
 
 std::shared_ptr<DeviceSession> DeviceSession::create(asio::io_context& io, SessionSettings settings, SessionSink& sink) {
@@ -75,7 +67,7 @@ std::shared_ptr<DeviceSession> DeviceSession::create(asio::io_context& io, Sessi
 }
 
 DeviceSession::DeviceSession(asio::io_context& io, SessionSettings settings, SessionSink& sink)
-    : io_(io), settings_(std::move(settings)), sink_(&sink), tick_timer_(io) {
+    : io_(io), settings_(std::move(settings)), sink_(&sink), tick_timer_(io), decoder_(decoder_settings(settings_.device)) {
   const auto& dev = settings_.device;
   LinkSettings ls;
   ls.port = dev.port;
@@ -110,7 +102,7 @@ void DeviceSession::start() {
       spdlog::error("{}: capture disabled: {}", settings_.device.name, error);
     }
   }
-  load_window_start_ = Clock::now();
+  second_start_ = Clock::now();
   arm_tick();
   link_->start();
 }
@@ -130,10 +122,12 @@ void DeviceSession::stop() {
 
 SessionCounters DeviceSession::counters() const {
   SessionCounters c = counters_;
-  c.decoder = closed_totals_;
-  add(c.decoder, decoder_.counters());
+  c.decoder = decoder_.counters();
+  c.reconnects = decoder_.reconnects();
   return c;
 }
+
+double DeviceSession::link_load() const { return decoder_.link_load(realtime_ns()); }
 
 void DeviceSession::set_state(LinkState next, const std::string& why) {
   if ((next == state_ && announced_) || stopped_) return;
@@ -148,12 +142,9 @@ void DeviceSession::set_state(LinkState next, const std::string& why) {
 }
 
 void DeviceSession::on_opened() {
-  if (ever_opened_) ++counters_.reconnects;
+  if (ever_opened_) decoder_.reconnected();
   ever_opened_ = true;
-  add(closed_totals_, decoder_.counters());
-  decoder_ = protocol::Decoder{};
-  errors_seen_ = {};
-  bad_version_seen_ = 0;
+  bad_version_seen_ = decoder_.counters().bad_version;
   last_valid_frame_ = Clock::now();
   set_state(LinkState::kHandshake, "opened " + settings_.device.port + (link_->low_latency() ? " (low latency)" : ""));
   send_get_info();
@@ -163,15 +154,18 @@ void DeviceSession::on_closed(const std::string& reason, bool was_open, std::chr
   if (stopped_) return;
   fail_pending(CommandOutcome::kLinkDown);
   time_sync_sent_.clear();
+  if (was_open) {
+    decoder_.connection_ended();
+    note_decoder_error(realtime_ns());
+  }
   set_state(LinkState::kDisconnected,
             (was_open ? "link lost: " : "open failed: ") + reason + "; retry in " + std::to_string(retry_in.count()) + " ms");
 }
 
 void DeviceSession::on_bytes(std::span<const std::uint8_t> bytes, std::int64_t host_ns) {
   capture(CaptureRecordKind::kRx, host_ns, bytes);
-  load_window_bytes_ += bytes.size();
-  decoder_.feed(bytes.data(), bytes.size(), [&](const Message& m) { on_frame(m, host_ns); });
-  note_decoder_errors(host_ns);
+  decoder_.feed(bytes, host_ns, [&](const Message& m) { on_frame(m, host_ns); });
+  note_decoder_error(host_ns);
   const std::uint64_t bad = decoder_.counters().bad_version;
   if (bad > bad_version_seen_) {
     bad_version_seen_ = bad;
@@ -186,31 +180,11 @@ void DeviceSession::note_error(const char* kind, const std::string& what, std::i
   last_error_ = utc_time(realtime_ns) + " " + kind + ": " + what;
 }
 
-// Every kind of damage the decoder counted in this read, newest last, so a link that garbles
-// frames for hours keeps saying so (with the time of the latest) instead of staying empty.
-void DeviceSession::note_decoder_errors(std::int64_t host_ns) {
-  const auto& c = decoder_.counters();
-  const auto total = [&](std::uint64_t protocol::DecoderCounters::*field) { return closed_totals_.*field + c.*field; };
-  struct Kind {
-    std::uint64_t protocol::DecoderCounters::*field;
-    const char* kind;
-    const char* what;
-  };
-  static constexpr Kind kinds[] = {
-      {&protocol::DecoderCounters::truncated_tail, "framing", "partial frame at the end of a connection"},
-      {&protocol::DecoderCounters::seq_gaps, "sequence", "frames lost"},
-      {&protocol::DecoderCounters::unknown_type, "protocol", "frame of an unknown message type"},
-      {&protocol::DecoderCounters::bad_version, "protocol", "frame of another protocol major version"},
-      {&protocol::DecoderCounters::short_frames, "framing", "frame shorter than its header and CRC"},
-      {&protocol::DecoderCounters::oversize, "framing", "oversize frame (no delimiter within the bound)"},
-      {&protocol::DecoderCounters::cobs_errors, "cobs", "malformed COBS frame"},
-      {&protocol::DecoderCounters::crc_errors, "crc", "CRC-32C mismatch"},
-  };
-  for (const Kind& k : kinds) {
-    if (c.*k.field == errors_seen_.*k.field) continue;
-    note_error(k.kind, std::string(k.what) + " (" + std::to_string(total(k.field)) + " so far)", host_ns);
-  }
-  errors_seen_ = c;
+// The newest damage the decoder counted in this read, so a link that garbles frames for hours
+// keeps saying so (with the time of the latest) instead of staying empty.
+void DeviceSession::note_decoder_error(std::int64_t host_ns) {
+  if (const auto e = decoder_.take_newest_error())
+    note_error(e->kind->tag, std::string(e->kind->what) + " (" + std::to_string(e->so_far) + " so far)", host_ns);
 }
 
 void DeviceSession::on_frame(const Message& m, std::int64_t host_ns) {
@@ -451,13 +425,8 @@ void DeviceSession::tick() {
                                            std::to_string(stale_timeout_.count()) + " ms");
   }
   if (state_ == LinkState::kStreaming && now - last_time_sync_ >= settings_.time_sync_period) send_time_sync();
-  if (now - load_window_start_ >= std::chrono::seconds(1)) {
-    const double seconds = std::chrono::duration<double>(now - load_window_start_).count();
-    link_load_ = settings_.device.port_kind == PortKind::kTcp
-                     ? 0.0
-                     : static_cast<double>(load_window_bytes_) * 10.0 / (settings_.device.baud * seconds);
-    load_window_bytes_ = 0;
-    load_window_start_ = now;
+  if (now - second_start_ >= std::chrono::seconds(1)) {
+    second_start_ = now;
     capture_.flush();
     // Replies that never came: forget them after ten periods.
     const std::int64_t horizon = realtime_ns() - 10 * settings_.time_sync_period.count() * 1'000'000;

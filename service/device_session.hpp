@@ -22,6 +22,7 @@
 #include <string>
 
 #include "bridge/capture/capture.hpp"
+#include "bridge/link_decoder.hpp"
 #include "protocol/codec.hpp"
 #include "protocol/profiles.hpp"
 #include "service/clock_model.hpp"
@@ -116,8 +117,10 @@ class DeviceSession : public std::enable_shared_from_this<DeviceSession> {
   // never cuts them.
   const std::string& last_error() const { return last_error_; }
   std::chrono::milliseconds stale_timeout() const { return stale_timeout_; }
-  // Received bytes over the last second / line capacity (baud / 10), 0..1.
-  double link_load() const { return link_load_; }
+  // Received bytes over the last second / line capacity (baud / 10), 0..1; 0 on TCP.
+  double link_load() const;
+  // The link's decoder with its accounting (counters over every connection, reconnects, load).
+  const bridge::LinkDecoder& link_decoder() const { return decoder_; }
   const LinkCounters& link_counters() const { return link_->counters(); }
 
  private:
@@ -130,7 +133,7 @@ class DeviceSession : public std::enable_shared_from_this<DeviceSession> {
   void on_reply(const protocol::Message& m, std::int64_t host_ns);
   void set_state(LinkState next, const std::string& why);
   void note_error(const char* kind, const std::string& what, std::int64_t realtime_ns);
-  void note_decoder_errors(std::int64_t host_ns);
+  void note_decoder_error(std::int64_t host_ns);
   void push_configuration();
   void send_get_info();
   void send_time_sync();
@@ -146,8 +149,7 @@ class DeviceSession : public std::enable_shared_from_this<DeviceSession> {
   SessionSink* sink_;
   std::shared_ptr<Link> link_;
   boost::asio::steady_timer tick_timer_;
-  protocol::Decoder decoder_;
-  protocol::DecoderCounters closed_totals_{};  // decoder counters of earlier connections
+  bridge::LinkDecoder decoder_;  // counters over every connection
   protocol::Encoder encoder_;
   ClockModel clock_;
   protocol::DeviceTimeUnwrapper unwrapper_;
@@ -162,11 +164,8 @@ class DeviceSession : public std::enable_shared_from_this<DeviceSession> {
   std::chrono::steady_clock::time_point last_stream_frame_{};
   std::chrono::steady_clock::time_point last_get_info_{};
   std::chrono::steady_clock::time_point last_time_sync_{};
-  std::chrono::steady_clock::time_point load_window_start_{};
-  std::uint64_t load_window_bytes_ = 0;
-  double link_load_ = 0.0;
+  std::chrono::steady_clock::time_point second_start_{};  // once a second: capture flush, forgotten syncs
   std::uint64_t bad_version_seen_ = 0;
-  protocol::DecoderCounters errors_seen_{};  // of decoder_, for last_error
   bool stopped_ = false;
   bool ever_opened_ = false;
   bool announced_ = false;  // the first state has been told to the sink
