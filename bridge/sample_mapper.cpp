@@ -159,31 +159,17 @@ MappedSample SampleMapper::map_stamped(const protocol::Message& m, const SampleS
   const std::string& id = settings_.device_id;
   ++counters_.mapped;
   if (m.header.flags & protocol::kHeaderFlagSeqRestart) boot_since_calibration_ = true;
+  // A telemetry sample with its device id, times and frame sequence number.
+  const auto stamped = [&](auto s) -> MappedSample {
+    set_times(s, id, device_us, host_ns, sample_ns);
+    s.frame_seq = m.header.seq;
+    return s;
+  };
   switch (type) {
-    case MessageType::kRawImu: {
-      auto s = map_imu(m.payload.raw_imu);
-      set_times(s, id, device_us, host_ns, sample_ns);
-      s.frame_seq = m.header.seq;
-      return s;
-    }
-    case MessageType::kRawMag: {
-      auto s = map_mag(m.payload.raw_mag);
-      set_times(s, id, device_us, host_ns, sample_ns);
-      s.frame_seq = m.header.seq;
-      return s;
-    }
-    case MessageType::kEnvironment: {
-      auto s = map_environment(m.payload.environment);
-      set_times(s, id, device_us, host_ns, sample_ns);
-      s.frame_seq = m.header.seq;
-      return s;
-    }
-    case MessageType::kAttitude: {
-      auto s = map_attitude(m.payload.attitude);
-      set_times(s, id, device_us, host_ns, sample_ns);
-      s.frame_seq = m.header.seq;
-      return s;
-    }
+    case MessageType::kRawImu: return stamped(map_imu(m.payload.raw_imu));
+    case MessageType::kRawMag: return stamped(map_mag(m.payload.raw_mag));
+    case MessageType::kEnvironment: return stamped(map_environment(m.payload.environment));
+    case MessageType::kAttitude: return stamped(map_attitude(m.payload.attitude));
     case MessageType::kDeviceInfo: {
       const auto& d = m.payload.device_info;
       if (d.proto_major != protocol::kProtoMajor) {
