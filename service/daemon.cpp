@@ -12,8 +12,9 @@
 #include <thread>
 
 #include "bridge/command_mapping.hpp"
+#include "bridge/fixed_string.hpp"
 #include "bridge/qos_profiles.hpp"
-#include "core/estimator.hpp"
+#include "bridge/realtime_clock.hpp"
 #include "service/dds_profile_check.hpp"
 #include "service/log_limiter.hpp"
 #include "service/logging.hpp"
@@ -22,6 +23,7 @@ namespace compass::service {
 
 namespace asio = boost::asio;
 namespace qp = bridge::qos_profiles;
+using bridge::copy_string;
 
 const char* linger_fragment() {
   // A deleted writer waits for its readers' acks up to WriterLingerDuration (1 s by default), one
@@ -31,17 +33,6 @@ const char* linger_fragment() {
 }
 
 namespace {
-
-template <std::size_t N>
-void copy_string(char (&dst)[N], const std::string& src) {
-  const std::size_t n = std::min(src.size(), N - 1);
-  std::memcpy(dst, src.data(), n);
-  dst[n] = '\0';
-}
-
-std::uint16_t centi_hz(double hz) {
-  return static_cast<std::uint16_t>(std::clamp(std::lround(hz * 100.0), 0L, 65535L));
-}
 
 const char* outcome_text(CommandOutcome o) {
   switch (o) {
@@ -83,6 +74,7 @@ Daemon::Daemon(asio::io_context& io, Config config, DaemonOptions options)
       watchdog_(io, notifier_) {
   if (options_.hostname.empty()) options_.hostname = local_hostname();
   publisher_id_ = options_.hostname + ":" + std::to_string(getpid());
+  duplicates_ = bridge::DuplicateIdWatch(publisher_id_);
 }
 
 Daemon::~Daemon() { stop(); }
@@ -215,6 +207,7 @@ void Daemon::start_device(const DeviceConfig& config) {
                ss.capture_path.empty() ? "" : ", capturing to " + ss.capture_path);
   dev.session->start();
   devices_.emplace(config.name, std::move(dev));
+  note_own_devices();
 }
 
 void Daemon::stop_device(const std::string& name) {
@@ -223,6 +216,7 @@ void Daemon::stop_device(const std::string& name) {
   it->second.session->stop();
   it->second.pipeline->unregister_all();
   devices_.erase(it);
+  note_own_devices();
   spdlog::info("device {} removed", name);
 }
 
@@ -346,24 +340,39 @@ Daemon::Device* Daemon::find_device(const std::string& id_or_name) {
   return nullptr;
 }
 
-// Another daemon publishing DeviceInfo under one of our device_ids: reported, never merged.
+// Another daemon publishing DeviceInfo under one of our device_ids: reported, never merged; the
+// report ends when that daemon leaves.
 void Daemon::on_device_infos() {
   if (!info_reader_) return;
+  const std::int64_t now_ns = bridge::realtime_ns();
   info_reader_->take_each([&](const compass_msg_DeviceInfo& info, const dds_sample_info_t& si) {
     if (!si.valid_data) return;
     if (publisher_id_ == info.publisher) return;
     peer_names_.seen(info.device_name, info.publisher);
-    for (auto& [name, dev] : devices_) {
-      if (dev.session->device_id() != info.device_id) continue;
-      if (!dev.pipeline->duplicate()) {
-        spdlog::error("device {}: device_id {} is also published by {} (port {}); set a unique device_id in the "
-                      "configuration",
-                      name, info.device_id, info.publisher, info.port);
-      }
-      dev.pipeline->set_duplicate(true);
-      dev.pipeline->publish_status();
+    const auto claim = duplicates_.observe(info, si.publication_handle, now_ns);
+    if (!claim) return;
+    for (const auto& [name, dev] : devices_) {
+      if (dev.session->device_id() != claim->device_id) continue;
+      spdlog::error("device {}: device_id {} is also published by {} (port {}); set a unique device_id in the "
+                    "configuration",
+                    name, claim->device_id, claim->other_publisher, claim->other_port);
     }
   });
+  duplicates_.forget_unmatched(info_reader_->handle());
+  for (auto& [name, dev] : devices_) {
+    const bool duplicate = duplicates_.claimed_elsewhere(dev.session->device_id(), now_ns);
+    if (duplicate == dev.pipeline->duplicate()) continue;
+    if (!duplicate)
+      spdlog::info("device {}: device_id {} is no longer published by another daemon", name, dev.session->device_id());
+    dev.pipeline->set_duplicate(duplicate);
+    dev.pipeline->publish_status();
+  }
+}
+
+void Daemon::note_own_devices() {
+  std::set<std::string> ids;
+  for (const auto& [name, dev] : devices_) ids.insert(dev.session->device_id());
+  duplicates_.set_own_devices(std::move(ids));
 }
 
 // A refusal costs a reply instance and a sample on the wire: a flood of bad requests would make
@@ -497,62 +506,23 @@ void Daemon::handle_command(const compass_msg_CommandRequest& req, dds_instance_
       refuse(req, device_id, compass_msg_INVALID_REQUEST, why);
       return;
     }
-    protocol::Message m{};
+    // Policy first (rates that would silence the device), then the mapping's own checks.
     std::string invalid;
-    switch (req.kind) {
-      case compass_msg_GET_INFO: m = protocol::make_message(protocol::GetInfo{}); break;
-      case compass_msg_SET_RATES: {
-        invalid = rates_refusal(req.imu_rate_hz, req.mag_rate_hz, req.attitude_rate_hz, req.environment_rate_hz,
-                                req.status_rate_hz);
-        protocol::SetRates sr{};
-        sr.rates = {centi_hz(req.imu_rate_hz), centi_hz(req.mag_rate_hz), centi_hz(req.attitude_rate_hz),
-                    centi_hz(req.environment_rate_hz), centi_hz(req.status_rate_hz), 5000};
-        m = protocol::make_message(sr);
-        break;
+    if (req.kind == compass_msg_SET_RATES)
+      invalid = rates_refusal(req.imu_rate_hz, req.mag_rate_hz, req.attitude_rate_hz, req.environment_rate_hz,
+                              req.status_rate_hz);
+    std::string why;
+    const auto mapped = bridge::command_message(req, static_cast<std::uint64_t>(bridge::realtime_ns() / 1000), &why);
+    if (invalid.empty() && !mapped) invalid = why;
+    if (invalid.empty()) {
+      if (const auto* sc = mapped->get<protocol::SetCalibration>()) {
+        // A 1.0 device ignores the 1.1 terms (trailing bytes to it) and applies the diagonal part;
+        // its CALIBRATION echo then carries the defaults, so host fusion stays consistent with it.
+        const auto& info = dev->session->device_info();
+        if (info && info->proto_minor < 1 && !bridge::only_protocol10_terms(sc->model))
+          spdlog::warn("{}: device speaks protocol {}.{}: it will ignore calibration {:08x}'s misalignment, gyro "
+                       "matrix and tempcos", device_id, info->proto_major, info->proto_minor, sc->model.calibration_id);
       }
-      case compass_msg_SET_ESTIMATOR: {
-        if (req.estimator_id > 2) invalid = "estimator_id must be 0 (none), 1 (thesis) or 2 (ahrs)";
-        protocol::SetEstimator se{};
-        se.estimator_id = static_cast<core::EstimatorId>(req.estimator_id);
-        m = protocol::make_message(se);
-        break;
-      }
-      case compass_msg_CALIBRATION_START: {
-        if (req.calibration_kind < 1 || req.calibration_kind > 3) invalid = "calibration_kind must be 1, 2 or 3";
-        protocol::StartCalibration sc{};
-        sc.kind = static_cast<protocol::CalibrationKind>(req.calibration_kind);
-        sc.duration_s = req.calibration_duration_s;
-        m = protocol::make_message(sc);
-        break;
-      }
-      case compass_msg_CALIBRATION_STORE: m = protocol::make_message(protocol::SaveParams{}); break;
-      case compass_msg_SET_CALIBRATION: {
-        std::string why;
-        if (auto model = bridge::calibration_from_request(req, &why)) {
-          protocol::SetCalibration sc{};
-          sc.model = *model;
-          m = protocol::make_message(sc);
-          // A 1.0 device ignores the 1.1 terms (trailing bytes to it) and applies the diagonal part;
-          // its CALIBRATION echo then carries the defaults, so host fusion stays consistent with it.
-          const auto& info = dev->session->device_info();
-          if (info && info->proto_minor < 1 && !bridge::only_protocol10_terms(*model))
-            spdlog::warn("{}: device speaks protocol {}.{}: it will ignore calibration {:08x}'s misalignment, gyro "
-                         "matrix and tempcos", device_id, info->proto_major, info->proto_minor, model->calibration_id);
-        } else {
-          invalid = "calibration model refused: " + why;
-        }
-        break;
-      }
-      case compass_msg_REBOOT: m = protocol::make_message(protocol::Reboot{}); break;
-      case compass_msg_TIME_SYNC: {
-        protocol::TimeSync ts{};
-        timespec now{};
-        clock_gettime(CLOCK_REALTIME, &now);
-        ts.host_time_us = static_cast<std::uint64_t>(now.tv_sec) * 1000000u + static_cast<std::uint64_t>(now.tv_nsec) / 1000u;
-        m = protocol::make_message(ts);
-        break;
-      }
-      default: invalid = "unknown command kind " + std::to_string(static_cast<int>(req.kind));
     }
     if (!invalid.empty()) {
       limited_log(spdlog::level::warn, "command invalid", "command from {} for {} refused: {}", req.client_id,
@@ -563,6 +533,7 @@ void Daemon::handle_command(const compass_msg_CommandRequest& req, dds_instance_
     // Accepted commands are within their budget, so each gets its line: who, what, and (below) the result.
     const std::string sender =
         describe_sender(writer_identity(command_reader_->handle(), writer), req.client_id, domain_secured_);
+    const protocol::Message& m = *mapped;
     const std::string what = protocol::message_type_name(m.type());
     spdlog::info("command {} #{} from {} for {}", what, req.request_id, sender, device_id);
     dev->session->send_command(m, [this, req, device_id, sender, what](const CommandResult& r) {
