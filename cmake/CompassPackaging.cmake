@@ -83,8 +83,9 @@ set(CPACK_COMPONENT_TOOLS_DESCRIPTION
 "command-line clients of compassd: watch, record, replay, calibrate, evaluate
 DDS programs that subscribe to compassd's topics like any other
 participant, so they see every compassd on the domain: compass-echo
-prints samples, compass-record and compass-replay store and play them
-back, compass-decode reads raw captures, compass-ctl sends commands,
+prints samples, compass-top and compass-web show the fleet live,
+compass-replay plays back the raw captures compassd records,
+compass-decode reads them, compass-ctl sends commands,
 compass-calibrate fits a calibration, compass-eval measures accuracy.")
 
 set(CPACK_DEBIAN_DEV_PACKAGE_NAME libcompass-dev)
