@@ -83,8 +83,7 @@ class Ahrs final : public Estimator<T> {
     if (gyro_saturated_) flags |= kFlagGyroSaturated;
     out.flags = flags;
     // Random part (integrated by the filter) plus the magnetometer's systematic floor.
-    const T sys = have_mag_ ? deg(settings_.mag_heading_floor_deg) : T(0);
-    T sigma = std::sqrt(heading_var_rad2_ + sys * sys);
+    T sigma = std::sqrt(heading_var_rad2_ + (have_mag_ ? hold_.floor2 : T(0)));
     out.heading_accuracy_rad = sigma < kPi ? sigma : kPi;
     return out;
   }
@@ -135,7 +134,7 @@ class Ahrs final : public Estimator<T> {
 
  private:
   static constexpr T kPi = T(3.14159265358979323846);
-  static bool finite(const Vec3<T>& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+  static bool finite(const Vec3<T>& v) { return math::is_finite(v.x) && math::is_finite(v.y) && math::is_finite(v.z); }
   // Degrees (the settings' unit) to radians, in T: the float build never touches double.
   static constexpr T deg(float v) { return T(v) * (kPi / T(180)); }  // one multiplication
   template <typename U>
@@ -155,19 +154,25 @@ class Ahrs final : public Estimator<T> {
     if (!(f > T(0))) return a;
     Quat<T> b = q_gyr_back(i + 1);
     if (a.w * b.w + a.x * b.x + a.y * b.y + a.z * b.z < T(0)) b = Quat<T>{-b.w, -b.x, -b.y, -b.z};
-    return math::normalized(Quat<T>{a.w + f * (b.w - a.w), a.x + f * (b.x - a.x), a.y + f * (b.y - a.y),
-                                    a.z + f * (b.z - a.z)});
+    // Neighbouring attitudes: the blend is unit to rounding, no square root needed.
+    return math::renormalized(Quat<T>{a.w + f * (b.w - a.w), a.x + f * (b.x - a.x), a.y + f * (b.y - a.y),
+                                      a.z + f * (b.z - a.z)});
   }
   bool turning() const {
-    return math::norm(last_gyro_ - state_.gyro_bias_rad_s) >= deg(settings_.latency_min_rate_deg_s);
+    const Vec3<T> w = last_gyro_ - state_.gyro_bias_rad_s;
+    return math::dot(w, w) >= lim_.latency_min_rate2;  // squared: no square root
   }
   // Feeds a latency estimator with `v` seen through the attitude of each candidate instant
   // (`pre` maps I to the world frame the vector is constant in).
   template <typename Est>
   void learn_latency(Est& est, const Quat<T>& pre, const Vec3<T>& v, const typename Est::Gains& gains) {
     if (!settings_.latency_estimation || hist_count_ < Est::kCandidates) return;
+    // pre as a matrix, built once: 9 multiplications per candidate instead of a quaternion
+    // product (16) before the rotation.
+    T r[9];
+    math::to_matrix(pre, r);
     Vec3<T> c[Est::kCandidates];
-    for (int j = 0; j < Est::kCandidates; ++j) c[j] = math::rotate(pre * q_gyr_back(j), v);
+    for (int j = 0; j < Est::kCandidates; ++j) c[j] = math::mul(r, math::rotate(q_gyr_back(j), v));
     est.update(c, turning(), gains, settings_.latency);
   }
 
@@ -178,9 +183,9 @@ class Ahrs final : public Estimator<T> {
     // already puts the attitude half a period ahead: predict over the difference.
     if (settings_.gyro_latency_s > 0.0f && gyro_period_.known() && !state_.rest_hold) {
       const T lead_s = T(settings_.gyro_latency_s) - T(0.5) * gyro_period_.period_s();
-      q = q * math::from_rotation_vector(lead_s * (last_gyro_ - state_.gyro_bias_rad_s));
+      q = q * math::from_small_rotation_vector(lead_s * (last_gyro_ - state_.gyro_bias_rad_s));
     }
-    return math::normalized(q);
+    return math::renormalized(q);  // a product of unit quaternions
   }
 
   void note_time(std::uint64_t t) {
@@ -198,9 +203,23 @@ class Ahrs final : public Estimator<T> {
     hold_.motion_rad2 = square(deg(settings_.rest_hold_motion_deg));
     hold_.floor2 = square(deg(settings_.mag_heading_floor_deg));
     hold_.noise2 = square(deg(settings_.mag_heading_noise_deg));
+    // Per-sample limits in T, converted here once instead of a multiplication (a library call on
+    // the MCU) per use per sample; squared where they bound a squared norm.
+    lim_.gyro_range = deg(settings_.gyro_range_deg_s);
+    lim_.bias_clip = deg(settings_.bias_clip_deg_s);
+    lim_.rest_gyro2 = square(deg(settings_.rest_gyro_threshold_deg_s));
+    lim_.rest_acc2 = square(T(settings_.rest_acc_threshold_m_s2));
+    lim_.drift_floor = deg(settings_.heading_drift_floor_deg_s);
+    lim_.scale_error2 = square(T(settings_.gyro_scale_error));
+    lim_.bias_p0 = square(deg(settings_.bias_sigma_init_deg_s));
+    lim_.latency_min_rate2 = square(deg(settings_.latency_min_rate_deg_s));
+    lim_.mag_new_min_gyro2 = square(deg(settings_.mag_new_min_gyro_deg_s));
+    lim_.mag_noise = deg(settings_.mag_heading_noise_deg);
+    lim_.mag_dip = deg(settings_.mag_dip_threshold_deg);
   }
   void configure_acc_filters(T dt) {
     acc_dt_s_ = dt;
+    acc_inv_dt_ = T(1) / dt;
     configure_acc_lp();
     rest_acc_lp_.configure(T(settings_.rest_filter_tau_s), dt);
     motion_r_lp_.configure(T(settings_.tau_acc_s), dt);
@@ -272,7 +291,7 @@ class Ahrs final : public Estimator<T> {
     if (gyro_period_.changed()) configure_gyro_filters(gyro_period_.period_s());
     const Vec3<T> g = r.value;
     if (settings_.gyro_range_deg_s > 0.0f) {
-      const T range = deg(settings_.gyro_range_deg_s);
+      const T range = lim_.gyro_range;
       gyro_saturated_ = std::fabs(g.x) >= range || std::fabs(g.y) >= range || std::fabs(g.z) >= range;
     }
     // Rest detection, gyroscope half: deviation from its own recent mean, and a mean small
@@ -281,8 +300,8 @@ class Ahrs final : public Estimator<T> {
     const T* lp = rest_gyro_lp_.step(gv);
     rest_gyro_lp_value_ = Vec3<T>{lp[0], lp[1], lp[2]};
     const T dev = square(g.x - lp[0]) + square(g.y - lp[1]) + square(g.z - lp[2]);
-    const T clip = deg(settings_.bias_clip_deg_s);
-    if (dev >= square(deg(settings_.rest_gyro_threshold_deg_s)) || std::fabs(lp[0]) > clip ||
+    const T clip = lim_.bias_clip;
+    if (dev >= lim_.rest_gyro2 || std::fabs(lp[0]) > clip ||
         std::fabs(lp[1]) > clip || std::fabs(lp[2]) > clip || slow_rotation()) {
       end_rest();
     }
@@ -296,7 +315,9 @@ class Ahrs final : public Estimator<T> {
         hold_.rot = hold_.rot + dt * (g - rest_gyro_lp_value_);
         if (math::dot(hold_.rot, hold_.rot) > hold_.motion_rad2) end_hold();
       } else {
-        q_gyr_ = math::normalized(q_gyr_ * math::from_rotation_vector(dt * w));
+        // One sample's rotation: series instead of sqrt, division and trig; the product of unit
+        // quaternions renormalised without a square root.
+        q_gyr_ = math::renormalized(q_gyr_ * math::from_small_rotation_vector(dt * w));
       }
       hist_q_[hist_head_] = q_gyr_;
       hist_head_ = (hist_head_ + 1) % kHist;
@@ -305,10 +326,10 @@ class Ahrs final : public Estimator<T> {
       // Heading uncertainty while integrating: the vertical bias uncertainty drifts it linearly
       // (d sigma/dt = sigma_b), scale-factor and misalignment errors add a random walk that grows
       // with the rate.
-      const T drift = state_.gyro_bias_sigma_rad_s + deg(settings_.heading_drift_floor_deg_s);
-      const T rot = T(settings_.gyro_scale_error) * math::norm(w);
+      const T drift = state_.gyro_bias_sigma_rad_s + lim_.drift_floor;
+      const T rot2 = lim_.scale_error2 * math::dot(w, w);  // (scale error x rate)^2: no square root
       heading_var_rad2_ += dt * (T(2) * std::sqrt(heading_var_rad2_) * drift +
-                                    rot * rot * T(settings_.gyro_scale_error_correlation_s));
+                                    rot2 * T(settings_.gyro_scale_error_correlation_s));
       if (heading_var_rad2_ > kPi * kPi) heading_var_rad2_ = kPi * kPi;
     }
   }
@@ -326,7 +347,7 @@ class Ahrs final : public Estimator<T> {
       const T av[3] = {a.x, a.y, a.z};
       const T* lp = rest_acc_lp_.step(av);
       const T dev = square(a.x - lp[0]) + square(a.y - lp[1]) + square(a.z - lp[2]);
-      if (dev >= square(T(settings_.rest_acc_threshold_m_s2))) {
+      if (dev >= lim_.rest_acc2) {
         end_rest();
       } else {
         rest_time_s_ += acc_dt_s_;
@@ -367,14 +388,19 @@ class Ahrs final : public Estimator<T> {
 
     // Inclination correction: the smallest rotation that takes acc_e onto +z.
     if (!state_.acc_rejected) {
-      const T qw = std::sqrt((acc_e.z + T(1)) / T(2));
-      Quat<T> corr;
+      // corr = (qw, cx, cy, 0) is unit; the product with its z = 0 written out (12 of the 16
+      // multiplications), renormalised without a square root; one division for both components.
+      const T qw = std::sqrt((acc_e.z + T(1)) * T(0.5));
+      T cw = T(0), cx = T(1), cy = T(0);  // upside down: half a turn about x
       if (qw > T(1e-6)) {
-        corr = Quat<T>{qw, T(0.5) * acc_e.y / qw, T(-0.5) * acc_e.x / qw, T(0)};
-      } else {
-        corr = Quat<T>{T(0), T(1), T(0), T(0)};
+        const T half_inv = T(0.5) / qw;
+        cw = qw;
+        cx = acc_e.y * half_inv;
+        cy = -acc_e.x * half_inv;
       }
-      q_acc_ = math::normalized(corr * q_acc_);
+      const Quat<T>& q = q_acc_;
+      q_acc_ = math::renormalized(Quat<T>{cw * q.w - cx * q.x - cy * q.y, cw * q.x + cx * q.w + cy * q.z,
+                                          cw * q.y - cx * q.z + cy * q.w, cw * q.z + cx * q.y - cy * q.x});
     }
 
     update_bias(acc_e);
@@ -383,12 +409,10 @@ class Ahrs final : public Estimator<T> {
   void update_bias(const Vec3<T>& acc_e) {
     if (!settings_.motion_bias_estimation && !settings_.rest_bias_estimation) return;
     const Vec3<T> b = bias_.bias();
-    const T clip = deg(settings_.bias_clip_deg_s);
+    const T clip = lim_.bias_clip;
     // Rotation matrix of body -> E6.
-    const Quat<T> q = quat6d();
-    T r[9] = {T(1) - 2 * (q.y * q.y + q.z * q.z), 2 * (q.x * q.y - q.w * q.z), 2 * (q.x * q.z + q.w * q.y),
-              2 * (q.x * q.y + q.w * q.z), T(1) - 2 * (q.x * q.x + q.z * q.z), 2 * (q.y * q.z - q.w * q.x),
-              2 * (q.x * q.z - q.w * q.y), 2 * (q.y * q.z + q.w * q.x), T(1) - 2 * (q.x * q.x + q.y * q.y)};
+    T r[9];
+    math::to_matrix(quat6d(), r);
     // The inclination correction sees the bias through the same low-pass as the accelerometer:
     // filter R and R b alike, so the bias measured in motion is consistent with the correction.
     T rb[2] = {r[0] * b.x + r[1] * b.y + r[2] * b.z, r[3] * b.x + r[4] * b.y + r[5] * b.z};
@@ -409,7 +433,7 @@ class Ahrs final : public Estimator<T> {
       for (int i = 0; i < 9; ++i) h[i] = (i % 4 == 0) ? T(1) : T(0);
       w[0] = w[1] = w[2] = bias_rest_w_;
     } else if (settings_.motion_bias_estimation && !state_.acc_rejected) {
-      const T inv_dt = T(1) / acc_dt_s_;
+      const T inv_dt = acc_inv_dt_;
       e[0] = -acc_e.y * inv_dt + rb[0] - (r[0] * b.x + r[1] * b.y + r[2] * b.z);
       e[1] = acc_e.x * inv_dt + rb[1] - (r[3] * b.x + r[4] * b.y + r[5] * b.z);
       e[2] = -(r[6] * b.x + r[7] * b.y + r[8] * b.z);
@@ -421,7 +445,7 @@ class Ahrs final : public Estimator<T> {
     }
 
     // Predict: the bias may wander (also when there is no measurement).
-    bias_.predict(bias_v_, square(deg(settings_.bias_sigma_init_deg_s)));
+    bias_.predict(bias_v_, lim_.bias_p0);
     if (w[0] >= T(0)) bias_.update(e, h, w, clip);
     state_.gyro_bias_rad_s = bias_.bias();
     state_.gyro_bias_sigma_rad_s = bias_.sigma();
@@ -516,7 +540,7 @@ class Ahrs final : public Estimator<T> {
     }
     state_.heading_offset_rad = math::wrap_pi(state_.heading_offset_rad + k * dis);
     if (k > T(0)) {
-      const T sm = deg(settings_.mag_heading_noise_deg);
+      const T sm = lim_.mag_noise;
       heading_var_rad2_ = square(T(1) - k) * heading_var_rad2_ + square(k * sm);
     }
   }
@@ -537,7 +561,7 @@ class Ahrs final : public Estimator<T> {
     const T* lp = mag_norm_dip_lp_.step(nd);
     nd[0] = lp[0];
     nd[1] = lp[1];
-    const T dip_th = deg(settings_.mag_dip_threshold_deg);
+    const T dip_th = lim_.mag_dip;
     const T norm_th = norm_threshold(state_.mag_ref_dip_rad);
     if (std::fabs(nd[0] - state_.mag_ref_norm_ut) < norm_th * state_.mag_ref_norm_ut &&
         std::fabs(nd[1] - state_.mag_ref_dip_rad) < dip_th) {
@@ -559,7 +583,7 @@ class Ahrs final : public Estimator<T> {
       // Turning proves the field is not a magnet that moves with us; the very first reference is
       // taken even at rest (a compass switched on on a desk must not stay rejected until moved).
       if (state_.mag_ref_norm_ut == T(0) ||
-          math::norm(rest_gyro_lp_value_) >= deg(settings_.mag_new_min_gyro_deg_s))
+          math::dot(rest_gyro_lp_value_, rest_gyro_lp_value_) >= lim_.mag_new_min_gyro2)
         mag_candidate_time_s_ += dt;
       mag_candidate_norm_ += k_mag_ref_ * (nd[0] - mag_candidate_norm_);
       mag_candidate_dip_ += k_mag_ref_ * (nd[1] - mag_candidate_dip_);
@@ -593,6 +617,12 @@ class Ahrs final : public Estimator<T> {
   T acc_dt_s_{}, mag_dt_s_{};  // set by reset()
   Vec3<T> rest_gyro_lp_value_{};
   T rest_time_s_{};
+  T acc_inv_dt_{};  // 1 / acc_dt_s_
+  // Settings converted to the per-sample form once (configure_gyro_filters).
+  struct Limits {
+    T gyro_range, bias_clip, rest_gyro2, rest_acc2, drift_floor, scale_error2, bias_p0;
+    T latency_min_rate2, mag_new_min_gyro2, mag_noise, mag_dip;
+  } lim_{};
   // Rest hold, in one trivially copyable block (the device constructs and copies the estimator:
   // one memset and one memcpy instead of a store per member).
   struct HoldState {

@@ -14,6 +14,15 @@
 
 namespace compass::core::math {
 
+// Finite (neither NaN nor infinite). Float from its bits: std::isfinite is two library
+// comparisons on an FPU-less core, the exponent test one integer AND.
+inline bool is_finite(double x) { return std::isfinite(x); }
+inline bool is_finite(float x) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  return (bits & 0x7f800000u) != 0x7f800000u;
+}
+
 inline double sin(double x) { return std::sin(x); }
 inline double cos(double x) { return std::cos(x); }
 inline double exp(double x) { return std::exp(x); }

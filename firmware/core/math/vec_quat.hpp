@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 #include "core/estimator.hpp"
 #include "core/math/elementary.hpp"
@@ -77,6 +78,54 @@ Quat<T> from_rotation_vector(const Vec3<T>& rv) {
   if (angle < T(1e-12)) return normalized(Quat<T>{T(1), rv.x / 2, rv.y / 2, rv.z / 2});
   const T s = math::sin(angle / 2) / angle;
   return {math::cos(angle / 2), s * rv.x, s * rv.y, s * rv.z};
+}
+// The same for the small rotation of one gyroscope sample (|rv| < 0.2 rad): cos(a/2) and
+// sin(a/2)/a as series in (a/2)^2, truncated below double's rounding. No square root, division
+// or trigonometry, each a long library routine on an FPU-less core; larger angles go the exact way.
+template <typename T>
+Quat<T> from_small_rotation_vector(const Vec3<T>& rv) {
+  const T a2 = dot(rv, rv);
+  if (!(a2 < T(0.04))) return from_rotation_vector(rv);
+  const T x = T(0.25) * a2;  // (a/2)^2 <= 0.01: the next terms are below 1e-17
+  const T c = T(1) + x * (T(-1) / T(2) + x * (T(1) / T(24) + x * (T(-1) / T(720) +
+              x * (T(1) / T(40320) + x * (T(-1) / T(3628800))))));
+  const T s = T(0.5) * (T(1) + x * (T(-1) / T(6) + x * (T(1) / T(120) + x * (T(-1) / T(5040) +
+              x * (T(1) / T(362880))))));
+  return {c, s * rv.x, s * rv.y, s * rv.z};
+}
+// q / |q| for a q that is unit up to rounding (a product of unit quaternions, a blend of two
+// close ones): one Newton step of 1/sqrt from 1, (3 - |q|^2) / 2, which is exact to rounding
+// while ||q|^2 - 1| < sqrt(epsilon) (error 3/8 (|q|^2 - 1)^2), instead of a square root and a
+// division. Anything farther from unit is normalised exactly.
+template <typename T>
+Quat<T> renormalized(const Quat<T>& q) {
+  const T n2 = q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z;
+  const T e = n2 - T(1);
+  if (!(e * e < std::numeric_limits<T>::epsilon())) return normalized(q);
+  const T inv = T(1) - T(0.5) * e;
+  return {q.w * inv, q.x * inv, q.y * inv, q.z * inv};
+}
+// Row-major rotation matrix of a unit q (v' = R v): built once, it rotates many vectors by q
+// at 9 multiplications each instead of the 18 of rotate().
+template <typename T>
+void to_matrix(const Quat<T>& q, T (&r)[9]) {
+  const T xx = q.x * q.x, yy = q.y * q.y, zz = q.z * q.z;
+  const T xy = q.x * q.y, xz = q.x * q.z, yz = q.y * q.z;
+  const T wx = q.w * q.x, wy = q.w * q.y, wz = q.w * q.z;
+  r[0] = T(1) - 2 * (yy + zz);
+  r[1] = 2 * (xy - wz);
+  r[2] = 2 * (xz + wy);
+  r[3] = 2 * (xy + wz);
+  r[4] = T(1) - 2 * (xx + zz);
+  r[5] = 2 * (yz - wx);
+  r[6] = 2 * (xz - wy);
+  r[7] = 2 * (yz + wx);
+  r[8] = T(1) - 2 * (xx + yy);
+}
+template <typename T>
+constexpr Vec3<T> mul(const T (&r)[9], const Vec3<T>& v) {
+  return {r[0] * v.x + r[1] * v.y + r[2] * v.z, r[3] * v.x + r[4] * v.y + r[5] * v.z,
+          r[6] * v.x + r[7] * v.y + r[8] * v.z};
 }
 template <typename T>
 Quat<T> about_z(T angle_rad) {
