@@ -37,8 +37,20 @@ constexpr double stream_bytes_per_s(const Rates& r) {
 
 constexpr double line_bytes_per_s(std::uint32_t baud) { return baud / 10.0; }
 
+// stream_bytes_per_s(r) <= kMaxLineShare * line_bytes_per_s(baud), multiplied out by
+// 4000 info_period_ms into integers: exact, and the firmware (which checks every SET_RATES)
+// links no soft-double library for it.
 constexpr bool fits_line(const Rates& r, std::uint32_t baud) {
-  return stream_bytes_per_s(r) <= kMaxLineShare * line_bytes_per_s(baud);
+  static_assert(kMaxLineShare == 0.75, "the integer form below is written for 3/4 of the line");
+  using U = std::uint64_t;
+  const U per_100_s = U(MessageTraits<RawImu>::payload_size + kWireOverhead) * r.imu_rate_chz +
+                      U(MessageTraits<RawMag>::payload_size + kWireOverhead) * r.mag_rate_chz +
+                      U(MessageTraits<Attitude>::payload_size + kWireOverhead) * r.attitude_rate_chz +
+                      U(MessageTraits<Environment>::payload_size + kWireOverhead) * r.environment_rate_chz +
+                      U(MessageTraits<Status>::payload_size + kWireOverhead) * r.status_rate_chz;
+  const U period_ms = r.info_period_ms ? r.info_period_ms : 1;
+  const U info = r.info_period_ms ? U(MessageTraits<DeviceInfo>::payload_size + kWireOverhead) * 4000000u : 0;
+  return 40 * per_100_s * period_ms + info <= 300 * U(baud) * period_ms;
 }
 
 }  // namespace compass::protocol

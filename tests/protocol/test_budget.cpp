@@ -1,6 +1,7 @@
 // The line budget of PROTOCOL.md §6, recomputed from the real encoded sizes of the messages.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "golden.hpp"
@@ -41,6 +42,34 @@ TEST(Budget, EveryProfileFitsItsLine) {
   // The default profile does not fit the slower lines: that is why they have their own.
   EXPECT_FALSE(fits_line(kProfile230400, 115200));
   EXPECT_FALSE(fits_line(kProfile115200, 9600));
+}
+
+// fits_line is the integer form of "streams <= 3/4 of the line": it must agree with the bytes per
+// second computed in double, away from the exact boundary where double rounds.
+TEST(Budget, FitsLineAgreesWithTheBytesPerSecond) {
+  std::uint32_t seed = 12345u;
+  const auto next = [&seed](std::uint32_t range) {
+    seed = seed * 1664525u + 1013904223u;
+    return (seed >> 8) % range;
+  };
+  int fits = 0, does_not = 0;
+  for (int n = 0; n < 20000; ++n) {
+    Rates r{};
+    r.imu_rate_chz = static_cast<std::uint16_t>(next(30000));
+    r.mag_rate_chz = static_cast<std::uint16_t>(next(20000));
+    r.attitude_rate_chz = static_cast<std::uint16_t>(next(30000));
+    r.environment_rate_chz = static_cast<std::uint16_t>(next(5000));
+    r.status_rate_chz = static_cast<std::uint16_t>(next(1000));
+    r.info_period_ms = static_cast<std::uint16_t>(next(4) == 0 ? 0 : next(10000));
+    const std::uint32_t baud = next(2) ? 230400u : 115200u;
+    const double used = stream_bytes_per_s(r), limit = kMaxLineShare * line_bytes_per_s(baud);
+    if (std::fabs(used - limit) < 1e-6 * limit) continue;
+    EXPECT_EQ(fits_line(r, baud), used <= limit) << used << " of " << limit;
+    ++(used <= limit ? fits : does_not);
+  }
+  // Both sides of the boundary were tried.
+  EXPECT_GT(fits, 1000);
+  EXPECT_GT(does_not, 1000);
 }
 
 }  // namespace

@@ -64,7 +64,7 @@ class Device {
     protocol::CalibrationKind kind{protocol::CalibrationKind::kMagnetometer};
     std::uint64_t end_us{0};
     float min[3]{}, max[3]{};
-    double sum[3]{};
+    float sum[3]{}, sum_lo[3]{};  // compensated: sum + sum_lo as exact as a double accumulator
     float gyro_min[3]{}, gyro_max[3]{};
     std::uint32_t samples{0};
     std::uint8_t octants{0};

@@ -19,6 +19,14 @@ constexpr std::uint16_t kDefaultMagCalibrationS = 30;
 constexpr std::uint16_t kDefaultGyroCalibrationS = 5;
 constexpr float kMinSpanUt = 20.f;           // each axis must swing this much for a min/max fit
 constexpr float kMaxGyroSpreadRadS = 0.05f;  // the unit must be still for a gyro-bias run
+
+// sum += x with the rounding error kept in lo (Neumaier): thousands of samples averaged in
+// float as exactly as in double, without the soft-double library on the MCU.
+void add_compensated(float& sum, float& lo, float x) {
+  const float t = sum + x;
+  lo += std::fabs(sum) >= std::fabs(x) ? (sum - t) + x : (x - t) + sum;
+  sum = t;
+}
 }  // namespace
 
 void Device::service_rx(std::uint64_t now_us) {
@@ -79,11 +87,11 @@ void Device::calibration_sample_mag(const float mag_ut[3]) {
   for (int i = 0; i < 3; ++i) {
     if (c.samples == 0 || mag_ut[i] < c.min[i]) c.min[i] = mag_ut[i];
     if (c.samples == 0 || mag_ut[i] > c.max[i]) c.max[i] = mag_ut[i];
-    c.sum[i] += static_cast<double>(mag_ut[i]);
+    add_compensated(c.sum[i], c.sum_lo[i], mag_ut[i]);
   }
   // Coverage: octants of the direction relative to the running centre.
   for (int i = 0; i < 3; ++i) {
-    const float centre = c.samples ? static_cast<float>(c.sum[i] / static_cast<double>(c.samples)) : 0.f;
+    const float centre = c.samples ? (c.sum[i] + c.sum_lo[i]) / static_cast<float>(c.samples) : 0.f;
     if (mag_ut[i] > centre) octant = static_cast<std::uint8_t>(octant | (1u << i));
   }
   c.octants = static_cast<std::uint8_t>(c.octants | (1u << octant));
@@ -96,7 +104,7 @@ void Device::calibration_sample_gyro(const float gyro_rad_s[3]) {
   for (int i = 0; i < 3; ++i) {
     if (c.samples == 0 || gyro_rad_s[i] < c.gyro_min[i]) c.gyro_min[i] = gyro_rad_s[i];
     if (c.samples == 0 || gyro_rad_s[i] > c.gyro_max[i]) c.gyro_max[i] = gyro_rad_s[i];
-    c.sum[i] += static_cast<double>(gyro_rad_s[i]);
+    add_compensated(c.sum[i], c.sum_lo[i], gyro_rad_s[i]);
   }
   ++c.samples;
 }
@@ -132,7 +140,7 @@ void Device::finish_calibration(std::uint64_t now_us) {
     for (int i = 0; i < 3; ++i) {
       if (c.gyro_max[i] - c.gyro_min[i] > kMaxGyroSpreadRadS) ok = false;
       if (c.samples)
-        m.gyro_bias_rad_s[i] = static_cast<float>(c.sum[i] / static_cast<double>(c.samples)) -
+        m.gyro_bias_rad_s[i] = (c.sum[i] + c.sum_lo[i]) / static_cast<float>(c.samples) -
                                m.gyro_bias_tempco_rad_s_per_c[i] * dt;
     }
   }
