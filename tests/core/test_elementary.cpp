@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "core/math/elementary.hpp"
@@ -78,6 +79,33 @@ TEST(Elementary, EdgeCases) {
   // The double overloads are the library's.
   EXPECT_EQ(math::sin(0.5), std::sin(0.5));
   EXPECT_EQ(math::expm1(1e-3), std::expm1(1e-3));
+}
+
+// Every direction (and the quadrant boundaries) against the double atan2 of the same inputs.
+TEST(Elementary, Atan2WithinThreeTenthsOfAMicroradian) {
+  double worst = 0.0;
+  for (int i = 0; i <= 200000; ++i) {
+    const double a = -3.2 + 6.4 * i / 200000.0;
+    for (const double r : {1e-3, 1.0, 47.0}) {
+      const float y = float(r * std::sin(a)), x = float(r * std::cos(a));
+      const double err = std::fabs(double(math::atan2(y, x)) - std::atan2(double(y), double(x)));
+      worst = std::fmax(worst, err);
+      ASSERT_LE(err, 3e-7) << y << ", " << x;  // 1.25 ulp of a float near pi
+    }
+  }
+  std::printf("atan2 float: worst error %.3g rad\n", worst);
+  for (const float y : {0.0f, -0.0f, 1.0f, -1.0f}) {
+    for (const float x : {0.0f, -0.0f, 2.0f, -2.0f}) {
+      EXPECT_NEAR(math::atan2(y, x), std::atan2(y, x), 2e-7) << y << ", " << x;
+      EXPECT_EQ(std::signbit(math::atan2(y, x)), std::signbit(std::atan2(y, x))) << y << ", " << x;
+    }
+  }
+  const float inf = std::numeric_limits<float>::infinity();
+  EXPECT_NEAR(math::atan2(inf, inf), std::atan2(inf, inf), 2e-7);
+  EXPECT_NEAR(math::atan2(-1.0f, -inf), std::atan2(-1.0f, -inf), 2e-7);
+  EXPECT_NEAR(math::atan2(inf, -3.0f), std::atan2(inf, -3.0f), 2e-7);
+  EXPECT_TRUE(std::isnan(math::atan2(std::numeric_limits<float>::quiet_NaN(), 1.0f)));
+  EXPECT_TRUE(std::isnan(math::atan2(1.0f, std::numeric_limits<float>::quiet_NaN())));
 }
 
 }  // namespace

@@ -468,7 +468,7 @@ class Ahrs final : public Estimator<T> {
     }
 
     // Disagreement between the field's azimuth in E6 and the current heading offset.
-    const T azimuth = std::atan2(mag_e.x, mag_e.y);
+    const T azimuth = math::atan2(mag_e.x, mag_e.y);
     const T dis = math::wrap_pi(azimuth - state_.heading_offset_rad);
     // Held at rest with the field usable (undisturbed, or no reference to judge it by yet): a
     // field whose recent azimuth (over 2 rest_filter_tau_s) leaves its average since the hold
@@ -556,8 +556,8 @@ class Ahrs final : public Estimator<T> {
 
   void update_mag_disturbance(const Vec3<T>& mag_e, T dt) {
     const T n = math::norm(mag_e);
-    // Dip as atan2 (asin would link another 750 B of libm on the MCU; atan2 is there anyway).
-    T nd[2] = {n, -std::atan2(mag_e.z, std::sqrt(mag_e.x * mag_e.x + mag_e.y * mag_e.y))};
+    // Dip as atan2 (asin would link another 750 B of libm on the MCU).
+    T nd[2] = {n, -math::atan2(mag_e.z, std::sqrt(mag_e.x * mag_e.x + mag_e.y * mag_e.y))};
     const T* lp = mag_norm_dip_lp_.step(nd);
     nd[0] = lp[0];
     nd[1] = lp[1];

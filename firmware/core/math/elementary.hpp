@@ -27,6 +27,7 @@ inline double sin(double x) { return std::sin(x); }
 inline double cos(double x) { return std::cos(x); }
 inline double exp(double x) { return std::exp(x); }
 inline double expm1(double x) { return std::expm1(x); }
+inline double atan2(double y, double x) { return std::atan2(y, x); }
 
 namespace detail {
 
@@ -126,6 +127,43 @@ inline float expm1(float x) {
   if (x > -0.5f && x < 0.5f) return detail::expm1_kernel(x);
   if (x < -20.0f) return -1.0f;  // e^x below half an ulp of 1
   return math::exp(x) - 1.0f;    // |x| >= 0.5: e^x - 1 has no harmful cancellation
+}
+
+// atan2 in float with one division (newlib's atan2f divides three times and links atanf):
+// the ratio r = min/max in [0, 1]; above tan(pi/12), atan(r) = pi/6 + atan(u) with
+// u = (r sqrt3 - 1) / (r + sqrt3) taken from the two components directly (still one division);
+// atan(u) for |u| <= tan(pi/12) as its series to u^13 (truncation < 2e-10). Error within
+// 3e-7 rad, 1.25 ulp near pi (tests/core).
+inline float atan2(float y, float x) {
+  // NaN and infinity from the bits (a float comparison is a library call on the MCU).
+  std::uint32_t bx, by;
+  std::memcpy(&bx, &x, sizeof bx);
+  std::memcpy(&by, &y, sizeof by);
+  if ((bx & 0x7fffffffu) > 0x7f800000u || (by & 0x7fffffffu) > 0x7f800000u) return x + y;
+  const float ax = std::fabs(x), ay = std::fabs(y);
+  const bool steep = ay > ax;  // |angle| beyond pi/4 from the x axis: use the complement
+  const float n = steep ? ax : ay, d = steep ? ay : ax;
+  float a;
+  if (d == 0.0f) {
+    a = 0.0f;
+  } else if (!is_finite(d)) {
+    a = is_finite(n) ? 0.0f : 0.785398163f;
+  } else {
+    float u, base = 0.0f;
+    if (n <= 0.267949192f * d) {
+      u = n / d;
+    } else {
+      u = (n * 1.73205081f - d) / (n + d * 1.73205081f);
+      base = 0.523598776f;  // pi/6
+    }
+    const float u2 = u * u;
+    a = base + u * (1.0f + u2 * (-1.0f / 3 + u2 * (1.0f / 5 + u2 * (-1.0f / 7 + u2 * (1.0f / 9 +
+            u2 * (-1.0f / 11 + u2 * (1.0f / 13)))))));
+  }
+  // pi/2 and pi each as a float plus its rounding error (the result near pi keeps its last bit).
+  if (steep) a = (1.57079637f - a) - 4.37113883e-8f;
+  if (std::signbit(x)) a = (3.14159274f - a) - 8.74227766e-8f;
+  return std::signbit(y) ? -a : a;
 }
 
 }  // namespace compass::core::math

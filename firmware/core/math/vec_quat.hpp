@@ -146,7 +146,7 @@ template <typename T>
 T heading_rad(const Quat<T>& q_body_to_enu) {
   constexpr T kPi = T(3.14159265358979323846);
   const Vec3<T> forward = rotate(q_body_to_enu, Vec3<T>{T(0), T(1), T(0)});
-  T h = std::atan2(forward.x, forward.y);
+  T h = atan2(forward.x, forward.y);
   if (h < T(0)) h += 2 * kPi;
   if (h >= 2 * kPi) h -= 2 * kPi;  // -tiny + 2 pi rounds to 2 pi
   return h;

@@ -25,15 +25,15 @@ bool static_attitude(const Vec3<T>& acc, const Vec3<T>& mag, EulerZxy<T>& out) {
   constexpr T kPi = T(3.14159265358979323846);
   if (acc.x == T(0) && acc.y == T(0) && acc.z == T(0)) return false;
   // acc = g (-sin(roll) cos(pitch), sin(pitch), cos(roll) cos(pitch)) when still.
-  const T roll = std::atan2(-acc.x, acc.z);
-  const T pitch = std::atan2(acc.y, std::sqrt(acc.x * acc.x + acc.z * acc.z));
+  const T roll = math::atan2(-acc.x, acc.z);
+  const T pitch = math::atan2(acc.y, std::sqrt(acc.x * acc.x + acc.z * acc.z));
   const T cr = math::cos(roll), sr = math::sin(roll), cp = math::cos(pitch), sp = math::sin(pitch);
   // Levelled field = Rx(pitch) Ry(roll) mag.
   const T mhx = cr * mag.x + sr * mag.z;
   const T mhy = cp * mag.y + sp * (sr * mag.x - cr * mag.z);
   if (mhx == T(0) && mhy == T(0)) return false;
   // The levelled field's azimuth (clockwise from the levelled +y) is minus the heading.
-  T heading = -std::atan2(mhx, mhy);
+  T heading = -math::atan2(mhx, mhy);
   if (heading < T(0)) heading += 2 * kPi;
   if (heading >= 2 * kPi) heading -= 2 * kPi;
   out = EulerZxy<T>{heading, pitch, roll};
