@@ -49,6 +49,30 @@ TEST(LowPass, StepResponseAndFloatPrecision) {
   EXPECT_NEAR(f.value()[0], 1.0f, 1e-5f);
 }
 
+// Without the compensated sum the filter is the same filter (same step response in double);
+// in float it may stop short of its input by no more than the rounding the compensation saves.
+TEST(LowPass, UncompensatedIsTheSameFilter) {
+  ahrs::LowPass<double, 1> ref, d;
+  ahrs::LowPass<float, 1> f;
+  for (auto* lp : {&ref, &d}) lp->configure(3.0, 0.0035);
+  f.configure(3.0f, 0.0035f);
+  d.set_compensated(false);
+  f.set_compensated(false);
+  ref.reset();
+  d.reset();
+  f.reset();
+  for (int i = 0; i < 21000; ++i) {
+    const double u = i < 1000 ? 0.0 : 1.0 + 0.01 * std::sin(0.01 * i);
+    const float uf = float(u);
+    ref.step(&u);
+    d.step(&u);
+    f.step(&uf);
+    ASSERT_NEAR(d.value()[0], ref.value()[0], 1e-12) << i;
+    ASSERT_NEAR(f.value()[0], ref.value()[0], 1e-4) << i;
+  }
+  EXPECT_NEAR(d.value()[0], 1.0, 0.02);
+}
+
 TEST(LowPass, AveragesWhileStarting) {
   ahrs::LowPass<double, 2> lp;
   lp.configure(1.0, 0.1);

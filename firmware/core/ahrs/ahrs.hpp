@@ -101,6 +101,12 @@ class Ahrs final : public Estimator<T> {
     motion_r_lp_.reset();
     motion_bias_lp_.reset();
     mag_norm_dip_lp_.reset();
+    // The motion-bias measurement's and the rest detector's filters: their last bits are far
+    // below the sensor noise (the inclination filter keeps its compensated sum).
+    motion_r_lp_.set_compensated(false);
+    motion_bias_lp_.set_compensated(false);
+    rest_gyro_lp_.set_compensated(false);
+    rest_acc_lp_.set_compensated(false);
     configure_acc_filters(T(0.01));
     configure_gyro_filters(T(0.01));
     configure_mag_filters(T(0.01));

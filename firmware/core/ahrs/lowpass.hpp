@@ -53,6 +53,9 @@ class LowPassCore {
   }
 
   bool averaging() const { return !averaged_; }
+  // Whether increments below one ulp of the output are accumulated (on by default). Off where
+  // the output's last bits do not matter: 4 fewer operations per channel and sample.
+  void set_compensated(bool on) { uncompensated_ = !on; }
 
  protected:
   void reset_n(T* y, T* v, T* sum, T* lo, std::size_t n) {
@@ -77,6 +80,15 @@ class LowPassCore {
       if (elapsed_s_ >= tau_s_) {
         averaged_ = true;
         for (std::size_t i = 0; i < n; ++i) v[i] = lo[i] = T(0);
+      }
+      return;
+    }
+    if (uncompensated_) {
+      // Without the compensated sum: 9 operations per channel instead of 13.
+      for (std::size_t i = 0; i < n; ++i) {
+        const T err = u[i] - y[i];
+        y[i] += k_yu_ * err + k_yv_ * v[i];
+        v[i] += k_vu_ * err + k_vv_ * v[i];
       }
       return;
     }
@@ -108,6 +120,7 @@ class LowPassCore {
   // one: the estimators that hold several filters construct with one memset.
   bool averaged_{false};
   bool filtering_{false};
+  bool uncompensated_{false};  // false when zeroed too: compensated by default
 };
 
 template <typename T, std::size_t N>
