@@ -45,8 +45,11 @@ class SamplePeriod {
   // True once when the period has drifted > 1 % from the one the caller last used (or is new).
   bool changed() {
     if (!have_period_) return false;
-    if (used_s_ > T(0) && smoothed_s_ < used_s_ * T(1.01) && smoothed_s_ > used_s_ * T(0.99)) return false;
+    if (smoothed_s_ < used_hi_s_ && smoothed_s_ > used_lo_s_) return false;
     used_s_ = smoothed_s_;
+    // The band is computed here, not per sample (two multiplications saved each call).
+    used_hi_s_ = used_s_ * T(1.01);
+    used_lo_s_ = used_s_ * T(0.99);
     return true;
   }
 
@@ -54,6 +57,7 @@ class SamplePeriod {
   std::uint64_t last_us_{0};
   T smoothed_s_{T(0.01)};
   T used_s_{T(0)};
+  T used_lo_s_{T(0)}, used_hi_s_{T(0)};  // empty band: the first period is new
   bool have_last_{false};
   bool have_period_{false};
 };
