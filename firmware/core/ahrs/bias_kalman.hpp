@@ -28,34 +28,29 @@ class BiasKalman {
   }
 
   // e = y - H b (disagreement), h row-major 3x3, w the measurement variances.
-  // P is symmetric, so S = H P H^T + W, its inverse and the new P are too (6 elements each,
-  // mirrored), and H P = (P H^T)^T is not computed again: ~200 multiply-adds instead of ~300.
+  // W is diagonal, so the three rows are applied one after the other: in exact arithmetic the
+  // same estimate as the joint update, with a scalar S per row instead of a 3x3 S and its
+  // inverse (about 150 multiply-adds instead of 300, and P stays symmetric by construction).
   void update(T e[3], const T h[9], const T w[3], T clip) {
     for (int i = 0; i < 3; ++i) e[i] = clamp(e[i], clip);
-    // K = P H^T S^-1; b += K e; P -= K (P H^T)^T.
-    T pht[9];
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        pht[3 * i + j] = p_[3 * i + 0] * h[3 * j + 0] + p_[3 * i + 1] * h[3 * j + 1] + p_[3 * i + 2] * h[3 * j + 2];
-    T s[9];
-    for (int i = 0; i < 3; ++i)
-      for (int j = i; j < 3; ++j)
-        s[3 * i + j] = s[3 * j + i] = h[3 * i + 0] * pht[0 + j] + h[3 * i + 1] * pht[3 + j] +
-                                      h[3 * i + 2] * pht[6 + j] + (i == j ? w[i] : T(0));
-    T si[9];
-    if (!invert_symmetric3(s, si)) return;
-    T k[9];
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        k[3 * i + j] = pht[3 * i + 0] * si[0 + j] + pht[3 * i + 1] * si[3 + j] + pht[3 * i + 2] * si[6 + j];
-    b_.x += k[0] * e[0] + k[1] * e[1] + k[2] * e[2];
-    b_.y += k[3] * e[0] + k[4] * e[1] + k[5] * e[2];
-    b_.z += k[6] * e[0] + k[7] * e[1] + k[8] * e[2];
-    for (int i = 0; i < 3; ++i)
-      for (int j = i; j < 3; ++j) {
-        p_[3 * i + j] -= k[3 * i + 0] * pht[3 * j + 0] + k[3 * i + 1] * pht[3 * j + 1] + k[3 * i + 2] * pht[3 * j + 2];
-        p_[3 * j + i] = p_[3 * i + j];
-      }
+    const Vec3<T> b0 = b_;
+    for (int i = 0; i < 3; ++i) {
+      const T* hi = h + 3 * i;
+      const T ph[3] = {p_[0] * hi[0] + p_[1] * hi[1] + p_[2] * hi[2], p_[3] * hi[0] + p_[4] * hi[1] + p_[5] * hi[2],
+                       p_[6] * hi[0] + p_[7] * hi[1] + p_[8] * hi[2]};  // P h_i
+      const T s = hi[0] * ph[0] + hi[1] * ph[1] + hi[2] * ph[2] + w[i];
+      if (!(s > T(0))) continue;
+      const T inv_s = T(1) / s;
+      // The row's disagreement with the bias as the rows before moved it.
+      const T ei = e[i] - (hi[0] * (b_.x - b0.x) + hi[1] * (b_.y - b0.y) + hi[2] * (b_.z - b0.z));
+      const T k[3] = {ph[0] * inv_s, ph[1] * inv_s, ph[2] * inv_s};  // K = P h_i / s
+      b_.x += k[0] * ei;
+      b_.y += k[1] * ei;
+      b_.z += k[2] * ei;
+      // P -= K (P h_i)^T, symmetric.
+      for (int r = 0; r < 3; ++r)
+        for (int c = r; c < 3; ++c) p_[3 * c + r] = p_[3 * r + c] -= k[r] * ph[c];
+    }
     b_ = Vec3<T>{clamp(b_.x, clip), clamp(b_.y, clip), clamp(b_.z, clip)};
   }
 
@@ -70,26 +65,6 @@ class BiasKalman {
 
  private:
   static T clamp(T v, T limit) { return v > limit ? limit : (v < -limit ? -limit : v); }
-
-  // Inverse of a symmetric 3x3 matrix (cofactors: 6 distinct of 9).
-  static bool invert_symmetric3(const T* m, T* out) {
-    const T c00 = m[4] * m[8] - m[5] * m[7];
-    const T c01 = m[5] * m[6] - m[3] * m[8];
-    const T c02 = m[3] * m[7] - m[4] * m[6];
-    const T det = m[0] * c00 + m[1] * c01 + m[2] * c02;
-    if (!(std::fabs(det) > T(0))) return false;
-    const T id = T(1) / det;
-    const T c11 = m[0] * m[8] - m[2] * m[6];
-    const T c12 = m[2] * m[3] - m[0] * m[5];
-    const T c22 = m[0] * m[4] - m[1] * m[3];
-    out[0] = c00 * id;
-    out[1] = out[3] = c01 * id;
-    out[2] = out[6] = c02 * id;
-    out[4] = c11 * id;
-    out[5] = out[7] = c12 * id;
-    out[8] = c22 * id;
-    return true;
-  }
 
   Vec3<T> b_{};
   T p_[9]{};
