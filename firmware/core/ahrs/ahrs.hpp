@@ -430,20 +430,19 @@ class Ahrs final : public Estimator<T> {
 
     T e[3]{};
     T w[3]{};
-    T h[9]{};
+    const T* h = nullptr;  // none: H = I
     if (state_.at_rest && settings_.rest_bias_estimation) {
       const Vec3<T>& g = rest_gyro_lp_value_;
       e[0] = g.x - b.x;
       e[1] = g.y - b.y;
       e[2] = g.z - b.z;
-      for (int i = 0; i < 9; ++i) h[i] = (i % 4 == 0) ? T(1) : T(0);
       w[0] = w[1] = w[2] = bias_rest_w_;
     } else if (settings_.motion_bias_estimation && !state_.acc_rejected) {
       const T inv_dt = acc_inv_dt_;
       e[0] = -acc_e.y * inv_dt + rb[0] - (r[0] * b.x + r[1] * b.y + r[2] * b.z);
       e[1] = acc_e.x * inv_dt + rb[1] - (r[3] * b.x + r[4] * b.y + r[5] * b.z);
       e[2] = -(r[6] * b.x + r[7] * b.y + r[8] * b.z);
-      for (int i = 0; i < 9; ++i) h[i] = r[i];
+      h = r;
       w[0] = w[1] = bias_motion_w_;
       w[2] = bias_vertical_w_;
     } else {

@@ -31,18 +31,29 @@ class BiasKalman {
   // W is diagonal, so the three rows are applied one after the other: in exact arithmetic the
   // same estimate as the joint update, with a scalar S per row instead of a 3x3 S and its
   // inverse (about 150 multiply-adds instead of 300, and P stays symmetric by construction).
-  void update(T e[3], const T h[9], const T w[3], T clip) {
+  // h == nullptr is H = I (the rest measurement): the same update without the products by 0 and 1.
+  void update(T e[3], const T* h, const T w[3], T clip) {
     for (int i = 0; i < 3; ++i) e[i] = clamp(e[i], clip);
     const Vec3<T> b0 = b_;
     for (int i = 0; i < 3; ++i) {
-      const T* hi = h + 3 * i;
-      const T ph[3] = {p_[0] * hi[0] + p_[1] * hi[1] + p_[2] * hi[2], p_[3] * hi[0] + p_[4] * hi[1] + p_[5] * hi[2],
-                       p_[6] * hi[0] + p_[7] * hi[1] + p_[8] * hi[2]};  // P h_i
-      const T s = hi[0] * ph[0] + hi[1] * ph[1] + hi[2] * ph[2] + w[i];
+      T ph[3], s, ei;  // P h_i, h_i P h_i + w_i, the row's disagreement with the bias as the rows before moved it
+      if (h) {
+        const T* hi = h + 3 * i;
+        ph[0] = p_[0] * hi[0] + p_[1] * hi[1] + p_[2] * hi[2];
+        ph[1] = p_[3] * hi[0] + p_[4] * hi[1] + p_[5] * hi[2];
+        ph[2] = p_[6] * hi[0] + p_[7] * hi[1] + p_[8] * hi[2];
+        s = hi[0] * ph[0] + hi[1] * ph[1] + hi[2] * ph[2] + w[i];
+        ei = e[i] - (hi[0] * (b_.x - b0.x) + hi[1] * (b_.y - b0.y) + hi[2] * (b_.z - b0.z));
+      } else {
+        ph[0] = p_[i];
+        ph[1] = p_[3 + i];
+        ph[2] = p_[6 + i];
+        s = p_[4 * i] + w[i];
+        const T db[3] = {b_.x - b0.x, b_.y - b0.y, b_.z - b0.z};
+        ei = e[i] - db[i];
+      }
       if (!(s > T(0))) continue;
       const T inv_s = T(1) / s;
-      // The row's disagreement with the bias as the rows before moved it.
-      const T ei = e[i] - (hi[0] * (b_.x - b0.x) + hi[1] * (b_.y - b0.y) + hi[2] * (b_.z - b0.z));
       const T k[3] = {ph[0] * inv_s, ph[1] * inv_s, ph[2] * inv_s};  // K = P h_i / s
       b_.x += k[0] * ei;
       b_.y += k[1] * ei;
