@@ -1,6 +1,9 @@
 // Behaviour of the AHRS estimator on ideal, noise-free motion.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+
 #include <cmath>
 
 #include "core/ahrs/ahrs.hpp"
@@ -71,6 +74,63 @@ TEST(LowPass, UncompensatedIsTheSameFilter) {
     ASSERT_NEAR(f.value()[0], ref.value()[0], 1e-4) << i;
   }
   EXPECT_NEAR(d.value()[0], 1.0, 0.02);
+}
+
+// The rows applied one after the other give the joint Kalman update (K = P H^T (H P H^T + W)^-1)
+// for a diagonal W: checked against the joint form over a sequence of measurements, in motion
+// (H a rotation-like matrix) and at rest (H = I).
+TEST(BiasKalman, SequentialRowsAreTheJointUpdate) {
+  using M = std::array<double, 9>;
+  const auto mul = [](const M& a, const M& b) {
+    M c{};
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 3; ++k) c[3 * i + j] += a[3 * i + k] * b[3 * k + j];
+    return c;
+  };
+  const auto transpose = [](const M& a) {
+    M t{};
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) t[3 * i + j] = a[3 * j + i];
+    return t;
+  };
+  const auto inverse = [](const M& m) {
+    const double det = m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6]) +
+                       m[2] * (m[3] * m[7] - m[4] * m[6]);
+    return M{(m[4] * m[8] - m[5] * m[7]) / det, (m[2] * m[7] - m[1] * m[8]) / det, (m[1] * m[5] - m[2] * m[4]) / det,
+             (m[5] * m[6] - m[3] * m[8]) / det, (m[0] * m[8] - m[2] * m[6]) / det, (m[2] * m[3] - m[0] * m[5]) / det,
+             (m[3] * m[7] - m[4] * m[6]) / det, (m[1] * m[6] - m[0] * m[7]) / det, (m[0] * m[4] - m[1] * m[3]) / det};
+  };
+  ahrs::BiasKalman<double> kf;
+  kf.reset(1e-4);
+  M p{1e-4, 0, 0, 0, 1e-4, 0, 0, 0, 1e-4};
+  double b[3] = {0, 0, 0};
+  for (int n = 0; n < 60; ++n) {
+    const bool rest = n % 5 == 4;
+    const Quat<double> q = math::normalized(Quat<double>{1.0, 0.3 * std::sin(n), 0.2 * std::cos(2.0 * n), 0.1 * n});
+    double r[9];
+    math::to_matrix(q, r);
+    M h{};
+    std::copy(r, r + 9, h.begin());
+    if (rest) h = M{1, 0, 0, 0, 1, 0, 0, 0, 1};
+    const double w[3] = {rest ? 2e-5 : 1e-4, rest ? 2e-5 : 1e-4, rest ? 2e-5 : 5e-3};
+    double e[3] = {1e-3 * std::sin(0.7 * n), 2e-3 * std::cos(0.3 * n), -1e-3};
+    // Joint form.
+    const M pht = mul(p, transpose(h));
+    M s = mul(h, pht);
+    for (int i = 0; i < 3; ++i) s[4 * i] += w[i];
+    const M k = mul(pht, inverse(s));
+    for (int i = 0; i < 3; ++i) b[i] += k[3 * i] * e[0] + k[3 * i + 1] * e[1] + k[3 * i + 2] * e[2];
+    const M kh = mul(k, h);
+    const M khp = mul(kh, p);
+    for (int i = 0; i < 9; ++i) p[i] -= khp[i];
+    kf.update(e, rest ? nullptr : h.data(), w, 1.0);
+    EXPECT_NEAR(kf.bias().x, b[0], 1e-15) << n;
+    EXPECT_NEAR(kf.bias().y, b[1], 1e-15) << n;
+    EXPECT_NEAR(kf.bias().z, b[2], 1e-15) << n;
+    EXPECT_NEAR(kf.sigma(), std::sqrt(std::max({p[0], p[4], p[8]})), 1e-12) << n;
+  }
+  EXPECT_GT(std::fabs(kf.bias().x), 1e-5);  // the measurements moved it
 }
 
 TEST(LowPass, AveragesWhileStarting) {

@@ -65,6 +65,38 @@ TEST(Conventions, RotationVectorComposesBodyRates) {
   expect_vec(rotate(then_yaw, Vec3<double>{1, 0, 0}), Vec3<double>{0, 0, 1});
 }
 
+// The per-sample shortcuts give the exact forms' results: the small-rotation series, the
+// Newton renormalisation near unit, and the matrix of a quaternion.
+TEST(Conventions, ShortcutsMatchTheExactForms) {
+  for (int i = 0; i < 2000; ++i) {
+    const double s = 0.3 * (i % 7 - 3) + 1e-3 * i;
+    const Vec3<double> rv{1e-4 * i * std::sin(s), 2e-4 * i * std::cos(3 * s), -1e-4 * i};  // up to ~0.5 rad
+    const Quat<double> a = from_small_rotation_vector(rv), b = from_rotation_vector(rv);
+    EXPECT_NEAR(a.w, b.w, 1e-15);
+    EXPECT_NEAR(a.x, b.x, 1e-15);
+    EXPECT_NEAR(a.y, b.y, 1e-15);
+    EXPECT_NEAR(a.z, b.z, 1e-15);
+    const Quat<float> af = from_small_rotation_vector(Vec3<float>{float(rv.x), float(rv.y), float(rv.z)});
+    EXPECT_NEAR(af.w, b.w, 2e-7);
+    EXPECT_NEAR(af.x, b.x, 2e-7);
+    // A product of unit quaternions, slightly off unit: the Newton step normalises it like the
+    // division does; far from unit the exact path is taken.
+    const Quat<double> q = normalized(Quat<double>{1.0, rv.x, -rv.y, 0.5}) * b;
+    for (const double scale : {1.0 + 1e-9, 1.0 - 3e-9, 1.5}) {
+      const Quat<double> off{q.w * scale, q.x * scale, q.y * scale, q.z * scale};
+      const Quat<double> r = renormalized(off), n = normalized(off);
+      EXPECT_NEAR(r.w, n.w, 1e-15);
+      EXPECT_NEAR(r.z, n.z, 1e-15);
+    }
+    double m[9];
+    to_matrix(q, m);
+    const Vec3<double> v{0.3, -1.2, 2.0}, p = mul(m, v), o = rotate(q, v);
+    EXPECT_NEAR(p.x, o.x, 1e-14);
+    EXPECT_NEAR(p.y, o.y, 1e-14);
+    EXPECT_NEAR(p.z, o.z, 1e-14);
+  }
+}
+
 TEST(Conventions, WrapPi) {
   EXPECT_NEAR(wrap_pi(3 * kPi / 2), -kPi / 2, 1e-12);
   EXPECT_NEAR(wrap_pi(-3 * kPi / 2), kPi / 2, 1e-12);
