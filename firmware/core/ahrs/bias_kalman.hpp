@@ -28,34 +28,40 @@ class BiasKalman {
   }
 
   // e = y - H b (disagreement), h row-major 3x3, w the measurement variances.
-  void update(T e[3], const T h[9], const T w[3], T clip) {
+  // W is diagonal, so the three rows are applied one after the other: in exact arithmetic the
+  // same estimate as the joint update, with a scalar S per row instead of a 3x3 S and its
+  // inverse (about 150 multiply-adds instead of 300, and P stays symmetric by construction).
+  // h == nullptr is H = I (the rest measurement): the same update without the products by 0 and 1.
+  void update(T e[3], const T* h, const T w[3], T clip) {
     for (int i = 0; i < 3; ++i) e[i] = clamp(e[i], clip);
-    // K = P H^T (W + H P H^T)^-1; b += K e; P -= K H P.
-    T pht[9];
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        pht[3 * i + j] = p_[3 * i + 0] * h[3 * j + 0] + p_[3 * i + 1] * h[3 * j + 1] + p_[3 * i + 2] * h[3 * j + 2];
-    T s[9];
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        s[3 * i + j] = h[3 * i + 0] * pht[0 + j] + h[3 * i + 1] * pht[3 + j] + h[3 * i + 2] * pht[6 + j] +
-                       (i == j ? w[i] : T(0));
-    T si[9];
-    if (!invert3(s, si)) return;
-    T k[9];
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        k[3 * i + j] = pht[3 * i + 0] * si[0 + j] + pht[3 * i + 1] * si[3 + j] + pht[3 * i + 2] * si[6 + j];
-    b_.x += k[0] * e[0] + k[1] * e[1] + k[2] * e[2];
-    b_.y += k[3] * e[0] + k[4] * e[1] + k[5] * e[2];
-    b_.z += k[6] * e[0] + k[7] * e[1] + k[8] * e[2];
-    T hp[9];
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        hp[3 * i + j] = h[3 * i + 0] * p_[0 + j] + h[3 * i + 1] * p_[3 + j] + h[3 * i + 2] * p_[6 + j];
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        p_[3 * i + j] -= k[3 * i + 0] * hp[0 + j] + k[3 * i + 1] * hp[3 + j] + k[3 * i + 2] * hp[6 + j];
+    const Vec3<T> b0 = b_;
+    for (int i = 0; i < 3; ++i) {
+      T ph[3], s, ei;  // P h_i, h_i P h_i + w_i, the row's disagreement with the bias as the rows before moved it
+      if (h) {
+        const T* hi = h + 3 * i;
+        ph[0] = p_[0] * hi[0] + p_[1] * hi[1] + p_[2] * hi[2];
+        ph[1] = p_[3] * hi[0] + p_[4] * hi[1] + p_[5] * hi[2];
+        ph[2] = p_[6] * hi[0] + p_[7] * hi[1] + p_[8] * hi[2];
+        s = hi[0] * ph[0] + hi[1] * ph[1] + hi[2] * ph[2] + w[i];
+        ei = e[i] - (hi[0] * (b_.x - b0.x) + hi[1] * (b_.y - b0.y) + hi[2] * (b_.z - b0.z));
+      } else {
+        ph[0] = p_[i];
+        ph[1] = p_[3 + i];
+        ph[2] = p_[6 + i];
+        s = p_[4 * i] + w[i];
+        const T db[3] = {b_.x - b0.x, b_.y - b0.y, b_.z - b0.z};
+        ei = e[i] - db[i];
+      }
+      if (!(s > T(0))) continue;
+      const T inv_s = T(1) / s;
+      const T k[3] = {ph[0] * inv_s, ph[1] * inv_s, ph[2] * inv_s};  // K = P h_i / s
+      b_.x += k[0] * ei;
+      b_.y += k[1] * ei;
+      b_.z += k[2] * ei;
+      // P -= K (P h_i)^T, symmetric.
+      for (int r = 0; r < 3; ++r)
+        for (int c = r; c < 3; ++c) p_[3 * c + r] = p_[3 * r + c] -= k[r] * ph[c];
+    }
     b_ = Vec3<T>{clamp(b_.x, clip), clamp(b_.y, clip), clamp(b_.z, clip)};
   }
 
@@ -70,25 +76,6 @@ class BiasKalman {
 
  private:
   static T clamp(T v, T limit) { return v > limit ? limit : (v < -limit ? -limit : v); }
-
-  static bool invert3(const T* m, T* out) {
-    const T c0 = m[4] * m[8] - m[5] * m[7];
-    const T c1 = m[5] * m[6] - m[3] * m[8];
-    const T c2 = m[3] * m[7] - m[4] * m[6];
-    const T det = m[0] * c0 + m[1] * c1 + m[2] * c2;
-    if (!(std::fabs(det) > T(0))) return false;
-    const T id = T(1) / det;
-    out[0] = c0 * id;
-    out[1] = (m[2] * m[7] - m[1] * m[8]) * id;
-    out[2] = (m[1] * m[5] - m[2] * m[4]) * id;
-    out[3] = c1 * id;
-    out[4] = (m[0] * m[8] - m[2] * m[6]) * id;
-    out[5] = (m[2] * m[3] - m[0] * m[5]) * id;
-    out[6] = c2 * id;
-    out[7] = (m[1] * m[6] - m[0] * m[7]) * id;
-    out[8] = (m[0] * m[4] - m[1] * m[3]) * id;
-    return true;
-  }
 
   Vec3<T> b_{};
   T p_[9]{};
