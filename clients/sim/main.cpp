@@ -16,6 +16,7 @@
 
 #include "core/wmm/wmm.hpp"
 #include "link_faults.hpp"
+#include "load_generator.hpp"
 #include "links.hpp"
 #include "sim_device.hpp"
 #include "sim_options.hpp"
@@ -149,6 +150,7 @@ int main(int argc, char** argv) {
   }
   if (!o.state_dir.empty()) ::mkdir(o.state_dir.c_str(), 0755);
   if (!o.pty_dir.empty()) ::mkdir(o.pty_dir.c_str(), 0755);
+  if (o.load_generator) return run_load_generator(o, g_stop);
 
   const LinkFaultSettings faults{o.ber, o.drop_rate, o.garbage_rate};
   std::vector<Unit> units(static_cast<std::size_t>(o.devices));

@@ -135,6 +135,8 @@ std::optional<int> parse_options(int argc, char** argv, Options& o) {
   app.add_option("--alt", o.environment.altitude_m, "altitude, metres")->check(finite_in(-500, 9000));
   app.add_option("--year", o.environment.decimal_year, "decimal year for WMM2025")->check(finite_in(2025, 2030));
   app.add_flag("--ideal", o.ideal_sensors, "no sensor errors or noise");
+  app.add_flag("--load-generator", o.load_generator,
+               "every link replays the recorded stream of one simulated compass: a cheap load for benchmarks");
   app.add_flag("--commands-from-stdin", o.commands_from_stdin, "--link stdout: feed stdin to the firmware");
   try {
     app.parse(argc, argv);
@@ -161,6 +163,14 @@ std::optional<int> parse_options(int argc, char** argv, Options& o) {
     const UnplugWindow &a = o.unplugs[i - 1], &b = o.unplugs[i];
     if (a.device == b.device && b.at_s < a.at_s + a.for_s) {
       return usage_error("--unplug: the windows of sim" + std::to_string(a.device) + " overlap");
+    }
+  }
+  if (o.load_generator) {
+    if (o.link != LinkKind::kPty) return usage_error("--load-generator serves ptys only (--link pty)");
+    if (o.speed != 1.0) return usage_error("--load-generator runs in real time only (--speed 1)");
+    if (o.ber > 0 || o.drop_rate > 0 || o.garbage_rate > 0 || o.unplug_every_s > 0 || !o.unplugs.empty() ||
+        !o.truth_path.empty() || !o.state_dir.empty()) {
+      return usage_error("--load-generator replays one recorded stream: no faults, unplugs, --truth or --state-dir");
     }
   }
   if (o.link == LinkKind::kStdout && o.devices != 1) return usage_error("--link stdout carries exactly one device (--devices 1)");

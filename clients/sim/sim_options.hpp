@@ -42,6 +42,7 @@ struct Options {
   core::device::Preset preset{core::device::Preset::kMoving};
   sim::EnvironmentSettings environment{};
   bool ideal_sensors{false};          // no sensor errors or noise
+  bool load_generator{false};         // replay one recorded compass on every link (load_generator.hpp)
 };
 
 // Parses argv into `out`. Returns the exit code when the program should stop now (0 after --help or

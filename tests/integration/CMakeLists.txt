@@ -25,7 +25,7 @@ if(COMPASS_BENCHMARKS)
   add_dependencies(bench_compassd_e2e ${compass_integration_programs})
   add_test(NAME bench_compassd_e2e COMMAND ${COMPASS_TEST_ISOLATION} $<TARGET_FILE:bench_compassd_e2e>
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  set_tests_properties(bench_compassd_e2e PROPERTIES LABELS bench TIMEOUT 180)
+  set_tests_properties(bench_compassd_e2e PROPERTIES LABELS bench TIMEOUT 600)
 endif()
 compass_gtest(NAME test_ctl_calibration_file SOURCES test_ctl_calibration_file.cpp LIBS nlohmann_json::nlohmann_json
               LABELS integration TIMEOUT 120)
