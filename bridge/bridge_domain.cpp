@@ -4,17 +4,25 @@
 #include "bridge/qos_profiles.hpp"
 #include "bridge/topic_names.hpp"
 
+#include <algorithm>
+
 namespace compass::bridge {
 
 namespace tn = topic_names;
 
 namespace {
 
+// Cyclone holds a batched writer's samples until dds_write_flush (or its packet is full).
+constexpr const char* kWriteBatchFragment = "<Internal><WriteBatch>true</WriteBatch></Internal>";
+
+// Only a domain of its own (cyclone_config given) batches: the process-wide domain of
+// $CYCLONEDDS_URI is shared with whoever else in the process uses that id.
 dds_entity_t make_domain(const BridgeDomainSettings& settings) {
   if (settings.cyclone_config.empty()) return 0;
+  const std::string config =
+      settings.batch_writes ? settings.cyclone_config + "," + kWriteBatchFragment : settings.cyclone_config;
   const dds_domainid_t id = settings.domain_id == DDS_DOMAIN_DEFAULT ? 0 : settings.domain_id;
-  return dds::check(dds_create_domain(id, settings.cyclone_config.c_str()),
-                    ("dds_create_domain with " + settings.cyclone_config).c_str());
+  return dds::check(dds_create_domain(id, config.c_str()), ("dds_create_domain with " + config).c_str());
 }
 
 dds::Participant make_participant(const BridgeDomainSettings& settings) {
@@ -35,7 +43,26 @@ BridgeDomain::BridgeDomain(const BridgeDomainSettings& settings)
       device_status_(participant_, tn::kDeviceStatus),
       calibration_(participant_, tn::kCalibration),
       command_request_(participant_, tn::kCommandRequest),
-      command_reply_(participant_, tn::kCommandReply) {}
+      command_reply_(participant_, tn::kCommandReply),
+      batch_writes_(settings.batch_writes && !settings.cyclone_config.empty()) {}
+
+void BridgeDomain::note_write(dds_entity_t writer) {
+  if (!batch_writes_) return;
+  if (std::find(unflushed_.begin(), unflushed_.end(), writer) != unflushed_.end()) return;
+  unflushed_.push_back(writer);
+  if (unflushed_.size() > 1) return;  // a flush is already due
+  if (schedule_flush_) {
+    schedule_flush_();
+  } else {
+    flush();
+  }
+}
+
+void BridgeDomain::flush() {
+  // A writer deleted since its note is a handle Cyclone no longer knows: dds_write_flush ignores it.
+  for (const dds_entity_t w : unflushed_) dds_write_flush(w);
+  unflushed_.clear();
+}
 
 const BridgeDomain::Ros2Topics& BridgeDomain::ros2_topics(const std::string& ns) {
   std::lock_guard lock(ros2_mutex_);

@@ -30,7 +30,7 @@ double slower(double a, double b) {
   return std::min(a, b);
 }
 
-enum Slot { kImu, kMag, kEnv, kInfo, kStatus, kCal };
+enum Slot { kImu, kMag, kEnv, kInfo, kStatus, kCal, kAtt };  // kAtt: counters only
 
 }  // namespace
 
@@ -52,21 +52,23 @@ struct DevicePublisher::Ros2Writers {
 
 namespace {
 dds::Qos telemetry(double hz) { return qos_profiles::telemetry_writer(hz); }
+// Names the QoS of a shared writer: telemetry at one rate (its deadline), or state.
+std::string telemetry_key(double hz) { return "telemetry@" + std::to_string(hz); }
 }  // namespace
 
 DevicePublisher::DevicePublisher(BridgeDomain& domain, DevicePublisherSettings settings)
-    : settings_(std::move(settings)),
-      frame_id_(ros2::frame_id_for(settings_.ros2_namespace)),
-      attitude_(domain.participant(), domain.attitude(),
-                telemetry(slower(settings_.rates.attitude_hz, settings_.rates.host_attitude_hz))),
-      raw_imu_(domain.participant(), domain.raw_imu(), telemetry(settings_.rates.imu_hz)),
-      raw_mag_(domain.participant(), domain.raw_mag(), telemetry(settings_.rates.mag_hz)),
-      environment_(domain.participant(), domain.environment(),
-                   telemetry(settings_.rates.environment_hz)),
-      device_info_(domain.participant(), domain.device_info(), qos_profiles::state_writer()),
-      device_status_(domain.participant(), domain.device_status(),
-                     qos_profiles::state_writer()),
-      calibration_(domain.participant(), domain.calibration(), qos_profiles::state_writer()) {
+    : domain_(domain),
+      settings_(std::move(settings)),
+      frame_id_(ros2::frame_id_for(settings_.ros2_namespace)) {
+  const double attitude_hz = slower(settings_.rates.attitude_hz, settings_.rates.host_attitude_hz);
+  attitude_ = domain.shared_writer(domain.attitude(), telemetry(attitude_hz), telemetry_key(attitude_hz));
+  raw_imu_ = domain.shared_writer(domain.raw_imu(), telemetry(settings_.rates.imu_hz), telemetry_key(settings_.rates.imu_hz));
+  raw_mag_ = domain.shared_writer(domain.raw_mag(), telemetry(settings_.rates.mag_hz), telemetry_key(settings_.rates.mag_hz));
+  environment_ = domain.shared_writer(domain.environment(), telemetry(settings_.rates.environment_hz),
+                                      telemetry_key(settings_.rates.environment_hz));
+  device_info_ = domain.shared_writer(domain.device_info(), qos_profiles::state_writer(), "state");
+  device_status_ = domain.shared_writer(domain.device_status(), qos_profiles::state_writer(), "state");
+  calibration_ = domain.shared_writer(domain.calibration(), qos_profiles::state_writer(), "state");
   if (!settings_.ros2_namespace.empty()) {
     const dds::Qos qos = qos_profiles::ros2_writer();
     ros2_ = std::make_unique<Ros2Writers>(domain, settings_.ros2_namespace, qos);
@@ -81,9 +83,22 @@ void DevicePublisher::stamp(T& sample) const {
 }
 
 template <class T>
-dds_return_t DevicePublisher::write(dds::Writer<T>& writer, const T& sample) {
+void DevicePublisher::note(dds::Writer<T>& writer) {
+  domain_.note_write(writer.handle());
+}
+
+template <class T>
+dds_return_t DevicePublisher::write(dds::Writer<T>& writer, const T& sample, dds::WriterCounters& counters) {
   const int64_t ts = sample.host_receive_time_ns > 0 ? sample.host_receive_time_ns : realtime_now_ns();
-  return writer.write(sample, ts);
+  const dds_return_t rc = writer.write(sample, ts);
+  note(writer);
+  if (rc == DDS_RETCODE_OK) {
+    ++counters.written;
+  } else {
+    ++(rc == DDS_RETCODE_TIMEOUT ? counters.timed_out : counters.failed);
+    counters.last_error = rc;
+  }
+  return rc;
 }
 
 dds_return_t DevicePublisher::publish(compass_msg_Attitude s) {
@@ -91,13 +106,13 @@ dds_return_t DevicePublisher::publish(compass_msg_Attitude s) {
   const bool host = s.source == compass_msg_HOST;
   (host ? last_host_attitude_ : last_device_attitude_) = s;
   wrote_attitude_source_[host ? 1 : 0] = true;
-  return write(attitude_, s);
+  return write(*attitude_, s, counted_[kAtt]);
 }
 
 dds_return_t DevicePublisher::publish(compass_msg_RawImu s) {
   stamp(s);
   wrote_[kImu] = true;
-  const dds_return_t rc = write(raw_imu_, s);
+  const dds_return_t rc = write(*raw_imu_, s, counted_[kImu]);
   if (ros2_) {
     const auto& source = settings_.ros2_orientation_source == Ros2OrientationSource::kHost ? last_host_attitude_
                                                                                              : last_device_attitude_;
@@ -105,6 +120,7 @@ dds_return_t DevicePublisher::publish(compass_msg_RawImu s) {
     sensor_msgs_msg_dds__Imu_ msg;
     ros2::fill_imu(s, att, settings_.ros2, frame_id_, msg);
     (void)ros2_->imu.write(msg, s.sample_time_ns > 0 ? s.sample_time_ns : realtime_now_ns());
+    note(ros2_->imu);
   }
   return rc;
 }
@@ -112,11 +128,12 @@ dds_return_t DevicePublisher::publish(compass_msg_RawImu s) {
 dds_return_t DevicePublisher::publish(compass_msg_RawMag s) {
   stamp(s);
   wrote_[kMag] = true;
-  const dds_return_t rc = write(raw_mag_, s);
+  const dds_return_t rc = write(*raw_mag_, s, counted_[kMag]);
   if (ros2_) {
     sensor_msgs_msg_dds__MagneticField_ msg;
     ros2::fill_mag(s, settings_.ros2, frame_id_, msg);
     (void)ros2_->mag.write(msg, s.sample_time_ns > 0 ? s.sample_time_ns : realtime_now_ns());
+    note(ros2_->mag);
   }
   return rc;
 }
@@ -124,7 +141,7 @@ dds_return_t DevicePublisher::publish(compass_msg_RawMag s) {
 dds_return_t DevicePublisher::publish(compass_msg_Environment s) {
   stamp(s);
   wrote_[kEnv] = true;
-  const dds_return_t rc = write(environment_, s);
+  const dds_return_t rc = write(*environment_, s, counted_[kEnv]);
   if (ros2_) {
     const int64_t ts = s.sample_time_ns > 0 ? s.sample_time_ns : realtime_now_ns();
     sensor_msgs_msg_dds__FluidPressure_ p;
@@ -133,6 +150,8 @@ dds_return_t DevicePublisher::publish(compass_msg_Environment s) {
     sensor_msgs_msg_dds__Temperature_ t;
     ros2::fill_temperature(s, settings_.ros2, frame_id_, t);
     (void)ros2_->temperature.write(t, ts);
+    note(ros2_->pressure);
+    note(ros2_->temperature);
   }
   return rc;
 }
@@ -140,18 +159,19 @@ dds_return_t DevicePublisher::publish(compass_msg_Environment s) {
 dds_return_t DevicePublisher::publish(compass_msg_DeviceInfo s) {
   stamp(s);
   wrote_[kInfo] = true;
-  return write(device_info_, s);
+  return write(*device_info_, s, counted_[kInfo]);
 }
 
 dds_return_t DevicePublisher::publish(compass_msg_DeviceStatus s) {
   stamp(s);
   wrote_[kStatus] = true;
-  const dds_return_t rc = write(device_status_, s);
+  const dds_return_t rc = write(*device_status_, s, counted_[kStatus]);
   if (ros2_) {
     const ros2::Diagnosis d = ros2::diagnose(s, settings_.ros2_namespace);
     const int64_t now = realtime_now_ns();
     const ros2::DiagnosticArrayMessage msg(d, now);
     (void)ros2_->diagnostics.write(msg.msg(), now);
+    note(ros2_->diagnostics);
   }
   return rc;
 }
@@ -159,17 +179,18 @@ dds_return_t DevicePublisher::publish(compass_msg_DeviceStatus s) {
 dds_return_t DevicePublisher::publish(compass_msg_Calibration s) {
   stamp(s);
   wrote_[kCal] = true;
-  return write(calibration_, s);
+  return write(*calibration_, s, counted_[kCal]);
 }
 
 void DevicePublisher::unregister_all() {
   auto unreg = [this](auto& writer, bool& wrote) {
     if (!wrote) return;
     wrote = false;
-    typename std::remove_cvref_t<decltype(writer)>::sample_type key{};
+    typename std::remove_cvref_t<decltype(writer)>::element_type::sample_type key{};
     stamp(key);
-    (void)writer.dispose(key);
-    (void)writer.unregister_instance(key);
+    (void)writer->dispose(key);
+    (void)writer->unregister_instance(key);
+    dds_write_flush(writer->handle());  // the other devices' samples may wait in it too: they go along
   };
   unreg(raw_imu_, wrote_[kImu]);
   unreg(raw_mag_, wrote_[kMag]);
@@ -183,8 +204,9 @@ void DevicePublisher::unregister_all() {
     compass_msg_Attitude key{};
     stamp(key);
     key.source = source == 1 ? compass_msg_HOST : compass_msg_DEVICE;
-    (void)attitude_.dispose(key);
-    (void)attitude_.unregister_instance(key);
+    (void)attitude_->dispose(key);
+    (void)attitude_->unregister_instance(key);
+    dds_write_flush(attitude_->handle());
   }
 }
 
@@ -196,13 +218,7 @@ PublisherCounters DevicePublisher::counters() const {
     c.write_errors += w.failed;
     if (w.last_error != DDS_RETCODE_OK) c.last_error = w.last_error;
   };
-  add(attitude_.counters());
-  add(raw_imu_.counters());
-  add(raw_mag_.counters());
-  add(environment_.counters());
-  add(device_info_.counters());
-  add(device_status_.counters());
-  add(calibration_.counters());
+  for (const dds::WriterCounters& w : counted_) add(w);
   if (ros2_) {
     add(ros2_->imu.counters());
     add(ros2_->mag.counters());

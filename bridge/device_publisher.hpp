@@ -1,7 +1,9 @@
 // Writes one device's samples to DDS: the own topics (instances keyed by device_id, and by source
-// for attitude) and, when a ROS 2 namespace is set, the ROS 2 twins. One object per device, with its
-// own writers, so removing a device (destroying its publisher) unregisters exactly its instances
-// and the deadlines follow its configured rates. Knows nothing about serial ports; the mapping from
+// for attitude) and, when a ROS 2 namespace is set, the ROS 2 twins. One object per device; the
+// own-topic writers are shared by the devices of the domain that have the same rates (so the
+// deadlines follow the configured rates, and one burst of many devices' samples fills one packet
+// per writer when the domain batches writes), and removing a device (destroying its publisher)
+// unregisters exactly its instances. Knows nothing about serial ports; the mapping from
 // protocol messages to these samples is SampleMapper's job (bridge/sample_mapper.hpp).
 //
 // Not thread-safe: call it from the device session's strand. Writes never block (QoS
@@ -74,7 +76,7 @@ class DevicePublisher {
   bool ros2_enabled() const { return ros2_ != nullptr; }
 
   // Readers matched on the own telemetry topics (for tests and status).
-  uint32_t matched_readers_raw_imu() const { return raw_imu_.matched_readers(); }
+  uint32_t matched_readers_raw_imu() const { return raw_imu_->matched_readers(); }
 
  private:
   struct Ros2Writers;
@@ -82,17 +84,22 @@ class DevicePublisher {
   template <class T>
   void stamp(T& sample) const;
   template <class T>
-  dds_return_t write(dds::Writer<T>& writer, const T& sample);
+  dds_return_t write(dds::Writer<T>& writer, const T& sample, dds::WriterCounters& counters);
+  template <class T>
+  void note(dds::Writer<T>& writer);
 
+  BridgeDomain& domain_;
   DevicePublisherSettings settings_;
   std::string frame_id_;
-  dds::Writer<compass_msg_Attitude> attitude_;
-  dds::Writer<compass_msg_RawImu> raw_imu_;
-  dds::Writer<compass_msg_RawMag> raw_mag_;
-  dds::Writer<compass_msg_Environment> environment_;
-  dds::Writer<compass_msg_DeviceInfo> device_info_;
-  dds::Writer<compass_msg_DeviceStatus> device_status_;
-  dds::Writer<compass_msg_Calibration> calibration_;
+  std::shared_ptr<dds::Writer<compass_msg_Attitude>> attitude_;
+  std::shared_ptr<dds::Writer<compass_msg_RawImu>> raw_imu_;
+  std::shared_ptr<dds::Writer<compass_msg_RawMag>> raw_mag_;
+  std::shared_ptr<dds::Writer<compass_msg_Environment>> environment_;
+  std::shared_ptr<dds::Writer<compass_msg_DeviceInfo>> device_info_;
+  std::shared_ptr<dds::Writer<compass_msg_DeviceStatus>> device_status_;
+  std::shared_ptr<dds::Writer<compass_msg_Calibration>> calibration_;
+  // This device's share of the shared writers' counts (own topics; the twins count in their writers).
+  dds::WriterCounters counted_[7] = {};
   std::unique_ptr<Ros2Writers> ros2_;
 
   std::optional<compass_msg_Attitude> last_device_attitude_;

@@ -28,6 +28,7 @@ dds_return_t CommandReplies::write(const compass_msg_CommandReply& reply) {
   key += reply.client_id;
   const dds_return_t rc = writer_.write(reply);
   instances_.touch(key) = reply;
+  dds_write_flush(writer_.handle());  // a batching domain holds writes until flushed; a reply goes now
   return rc;
 }
 

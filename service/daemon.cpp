@@ -5,6 +5,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <boost/asio/post.hpp>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -96,9 +97,18 @@ bool Daemon::start() {
     std::string base = !config_.dds.profile_uri.empty() ? config_.dds.profile_uri : options_.cyclone_uri;
     if (!config_.dds.security_dir.empty()) base = security_profile_uri(config_.dds.security_dir);
     if (!base.empty()) ds.cyclone_config = base + "," + linger_fragment();
+    // The samples of every device written while one batch of ready links is handled leave
+    // together: one packet per writer and burst instead of one per sample (the flush is posted,
+    // so it runs after the reads that were ready with it).
+    ds.batch_writes = true;
     const char* env = std::getenv("CYCLONEDDS_URI");
     assess_exposure(!base.empty() ? base : (env != nullptr ? env : ""));
     domain_ = std::make_unique<bridge::BridgeDomain>(ds);
+    domain_->set_flush_scheduler([this] {
+      asio::post(io_, [this] {
+        if (domain_) domain_->flush();
+      });
+    });
     // Instance caps: what a peer inventing keys can make this daemon hold (see capped_reader.hpp).
     command_reader_ = std::make_unique<CappedReader<compass_msg_CommandRequest>>(
         domain_->participant(), domain_->command_request(), request_reader_qos(), 1024, io_.get_executor(),

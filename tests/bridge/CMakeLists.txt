@@ -9,6 +9,7 @@ compass_gtest(NAME test_bridge_echo SOURCES test_echo.cpp LIBS compass_bridge co
   LABELS integration)
 add_dependencies(test_bridge_echo compass-echo)
 compass_gtest(NAME test_bridge_fields SOURCES test_fields_and_listener.cpp LIBS compass_bridge compass_bridge_test_support)
+compass_gtest(NAME test_bridge_shared_writers SOURCES test_shared_writers.cpp LIBS compass_bridge compass_bridge_test_support)
 compass_gtest(NAME test_bridge_stuck_reader SOURCES test_stuck_reader.cpp LIBS compass_bridge compass_bridge_test_support
   LABELS integration)
 add_dependencies(test_bridge_stuck_reader compass-echo)
