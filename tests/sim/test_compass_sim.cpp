@@ -207,7 +207,42 @@ TEST(CompassSim, PtyModeAnnouncesEveryDeviceAndStreams) {
   EXPECT_EQ(c["crc_errors"], 0);
 }
 
+// The benchmark load: every link carries the recorded compass's stream, re-stamped per link.
+TEST(CompassSim, LoadGeneratorStreamsEveryLinkWithItsOwnSequence) {
+  const auto dir = temp_dir("load");
+  const std::string cmd =
+      kSim + " --load-generator --devices 3 --duration 3 --pty-dir " + dir.string() + " 2>" + (dir / "err").string();
+  FILE* p = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::vector<nlohmann::json> announced;
+  std::array<char, 512> line{};
+  for (int i = 0; i < 3 && std::fgets(line.data(), line.size(), p); ++i) announced.push_back(nlohmann::json::parse(line.data()));
+  ASSERT_EQ(announced.size(), 3u);
+  const std::string bin = (dir / "load.bin").string(), jsonl = (dir / "load.jsonl").string();
+  run("timeout 2 cat " + announced[2]["link"].get<std::string>() + " >" + bin);
+  ::pclose(p);
+  const nlohmann::json c = decode_counters(bin, jsonl);
+  EXPECT_GT(c["frames_ok"].get<int>(), 400);  // about 435 frames/s at the default rates
+  EXPECT_EQ(c["crc_errors"], 0);
+  EXPECT_EQ(c["seq_gaps"], 0);
+  // One summary line per link at exit (it stops once nobody reads its stdout), each having sent
+  // the stream for the 2 s read at least.
+  std::ifstream err(dir / "err");
+  int links = 0;
+  for (std::string text; std::getline(err, text);) {
+    if (text.empty() || text[0] != '{') continue;  // "compass-sim: the reader of stdout has gone, ..."
+    const auto j = nlohmann::json::parse(text);
+    if (!j.contains("frames_sent")) continue;
+    ++links;
+    EXPECT_GT(j["frames_sent"].get<int>(), 700) << j.dump();
+  }
+  EXPECT_EQ(links, 3);
+}
+
 TEST(CompassSim, BadArgumentsAreUsageErrors) {
+  EXPECT_EQ(WEXITSTATUS(run(kSim + " --load-generator --link stdout 2>/dev/null").status), 64);
+  EXPECT_EQ(WEXITSTATUS(run(kSim + " --load-generator --ber 1e-5 2>/dev/null").status), 64);
+  EXPECT_EQ(WEXITSTATUS(run(kSim + " --load-generator --speed 0 2>/dev/null").status), 64);
   EXPECT_EQ(WEXITSTATUS(run(kSim + " --profile nope 2>/dev/null").status), 64);
   EXPECT_EQ(WEXITSTATUS(run(kSim + " --link stdout --devices 2 2>/dev/null").status), 64);
   EXPECT_EQ(WEXITSTATUS(run(kSim + " --link tcp:0 2>/dev/null").status), 64);
