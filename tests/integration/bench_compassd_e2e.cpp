@@ -11,7 +11,8 @@
 // mapped to samples and published by a bare loop (this program with --baseline-publisher: no
 // sessions, no clock model, no host fusion, no status), its CPU and latency as baseline_*.
 // Printed, never asserted.
-// BM_SecurityCost: the same for 8 devices, plain against DDS Security (compass-pki identities).
+// BM_SecurityCost: the same for 8 devices (load generator too), plain against DDS Security
+// (compass-pki identities).
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
 #include <sys/epoll.h>
@@ -235,7 +236,8 @@ void BM_SecurityCost(benchmark::State& state) {
   constexpr int kDevices = 8;
   const std::string dir = scratch_dir(secured ? "compassd-bench-sec" : "compassd-bench-plain");
   std::string daemon_uri = kLoopback, sub_uri = kLoopback;
-  std::vector<std::string> args = {kBin + "/compassd", "--simulate", std::to_string(kDevices), "--log-level", "warn"};
+  std::vector<std::string> args = {kBin + "/compassd", "--simulate", std::to_string(kDevices), "--sim-arg=--load-generator",
+                                   "--log-level", "warn"};
   if (secured) {
     const std::string pki = kBin + "/compass-pki", keys = dir + "/keys";
     if (std::system((pki + " init " + keys + " >/dev/null && " + pki + " issue " + keys +
