@@ -5,7 +5,6 @@
 #include <time.h>
 
 #include <boost/asio/connect.hpp>
-#include <boost/asio/post.hpp>
 #include <boost/asio/write.hpp>
 
 #include "service/tty_open.hpp"
@@ -104,10 +103,6 @@ void Link::open_tcp() {
 }
 
 void Link::on_opened() {
-  // read_more() reads by itself once the descriptor is readable: a read must never block the loop.
-  boost::system::error_code ec;
-  if (tty_) tty_->non_blocking(true, ec);
-  if (tcp_) tcp_->non_blocking(true, ec);
   open_ = true;
   got_bytes_since_open_ = false;
   ++counters_.opens;
@@ -117,39 +112,18 @@ void Link::on_opened() {
   write_next();
 }
 
-// Waits for the descriptor to become readable, then reads once (read_now). async_read_some would
-// try a read at once after every completed one, which finds nothing: a second read(2) per wake-up.
 void Link::read_more() {
   auto self = shared_from_this();
   const std::uint64_t gen = generation_;
-  auto handler = [this, self, gen](const boost::system::error_code& ec) {
+  auto handler = [this, self, gen](const boost::system::error_code& ec, std::size_t n) {
     if (gen != generation_ || stopped_) return;
-    if (ec) {
-      on_read(ec, 0);
-      return;
-    }
-    read_now();
+    on_read(ec, n);
   };
   if (tty_) {
-    tty_->async_wait(asio::posix::stream_descriptor::wait_read, handler);
+    tty_->async_read_some(asio::buffer(read_buf_), handler);
   } else if (tcp_) {
-    tcp_->async_wait(asio::ip::tcp::socket::wait_read, handler);
+    tcp_->async_read_some(asio::buffer(read_buf_), handler);
   }
-}
-
-void Link::read_now() {
-  boost::system::error_code ec;
-  std::size_t n = 0;
-  if (tty_) {
-    n = tty_->read_some(asio::buffer(read_buf_), ec);
-  } else if (tcp_) {
-    n = tcp_->read_some(asio::buffer(read_buf_), ec);
-  }
-  if (ec == asio::error::would_block || ec == asio::error::try_again || ec == asio::error::interrupted) {
-    read_more();  // woken without bytes after all
-    return;
-  }
-  on_read(ec, n);
 }
 
 void Link::on_read(const boost::system::error_code& ec, std::size_t n) {
@@ -165,18 +139,7 @@ void Link::on_read(const boost::system::error_code& ec, std::size_t n) {
     got_bytes_since_open_ = true;
   }
   if (cb_.bytes) cb_.bytes(std::span<const std::uint8_t>(read_buf_.data(), n), now);
-  if (stopped_ || !open_) return;
-  if (n < read_buf_.size()) {
-    read_more();
-    return;
-  }
-  // A full buffer: more may be waiting, and readiness is reported once per arrival (edge), so
-  // read again soon instead of waiting for the next bytes. Posted, so other links get their turn.
-  auto self = shared_from_this();
-  const std::uint64_t gen = generation_;
-  asio::post(io_, [this, self, gen] {
-    if (gen == generation_ && !stopped_ && open_) read_now();
-  });
+  if (!stopped_ && open_) read_more();
 }
 
 bool Link::write(std::vector<std::uint8_t> bytes) {

@@ -72,7 +72,6 @@ class Link : public std::enable_shared_from_this<Link> {
   void open_tcp();
   void on_opened();
   void read_more();
-  void read_now();
   void on_read(const boost::system::error_code& ec, std::size_t n);
   void write_next();
   void fail(const std::string& reason);
