@@ -8,6 +8,7 @@ add_library(compass_fusion STATIC
   declination.cpp
   gyro_matrix_fit.cpp
   host_fusion.cpp
+  in_run_calibration.cpp
   imu_calibration.cpp
   mag_fit.cpp
   simple_ahrs.cpp

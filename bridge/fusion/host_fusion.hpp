@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "bridge/fusion/calibration_model.hpp"
+#include "core/ahrs/ahrs_settings.hpp"
 
 namespace compass::fusion {
 
@@ -61,6 +62,7 @@ struct HostFusionSettings {
   LocationSettings location{};
   HostEstimator estimator{HostEstimator::kAhrs};
   InRunCalibrationMode in_run_calibration{InRunCalibrationMode::kHost};
+  core::ahrs::AhrsSettings ahrs{};  // the estimator's parameters (defaults: the project's compass)
 };
 
 // Host-side reasons, separate from the estimator's own flag bits (compass::core::EstimatorFlag).
@@ -69,6 +71,7 @@ enum HostFlag : std::uint16_t {
   kHostNoTrueHeading = 1u << 1,       // no declination: true heading equals magnetic
   kHostDeclinationWarning = 1u << 2,  // WMM warns (H < 2000 nT near the magnetic poles)
   kHostHeadingUndefined = 1u << 3,    // |pitch| ~ 90°: heading has no meaning
+  kHostHeadingHeld = 1u << 4,         // the field moves inconsistently: heading held on the gyroscope
 };
 
 struct HostAttitude {
@@ -82,7 +85,8 @@ struct HostAttitude {
   double heading_true_deg{0};            // magnetic + declination, 0..360
   double declination_deg{0};             // the declination applied (0 without one)
   double declination_uncertainty_deg{0}; // WMM's own uncertainty at the place (0 if unknown)
-  double heading_accuracy_deg{0};        // 1-sigma estimate from the estimator (+ declination's)
+  double heading_accuracy_deg{0};        // 1-sigma: estimator, calibration quality (stored or in-run),
+                                         // field consistency, declination
   std::uint16_t estimator_flags{0};      // compass::core::EstimatorFlag bits
   std::uint16_t host_flags{0};           // HostFlag bits
   bool valid{false};                     // false until the estimator has an attitude

@@ -1,7 +1,7 @@
 # compass-eval: a dispatcher plus one cmd_<name>.cpp per subcommand (picked up automatically).
 add_library(compass_eval_lib STATIC broad_trial.cpp)
 target_include_directories(compass_eval_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(compass_eval_lib PUBLIC compass_core_headers ZLIB::ZLIB)
+target_link_libraries(compass_eval_lib PUBLIC compass_core_headers compass_fusion ZLIB::ZLIB)
 compass_warnings(compass_eval_lib)
 
 file(GLOB eval_commands CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)

@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "bridge/fusion/host_fusion.hpp"
+
 namespace compass::eval {
 
 std::string trial_name_from_path(const std::string& path) {
@@ -119,12 +121,13 @@ AttitudeError attitude_error(const double e[4], const double g[4]) {
   return r;
 }
 
-void ScoreAccumulator::add(const double q_est[4], const BroadSample& s) {
+void ScoreAccumulator::add(const double q_est[4], const BroadSample& s, double heading_sigma_rad) {
   if (!s.movement) return;
   for (double c : s.q_gt)
     if (!std::isfinite(c)) return;
   const AttitudeError e = attitude_error(q_est, s.q_gt);
   ++n_;
+  if (e.heading_rad <= heading_sigma_rad) ++within_;
   total_ += e.total_rad * e.total_rad;
   heading_ += e.heading_rad * e.heading_rad;
   inclination_ += e.inclination_rad * e.inclination_rad;
@@ -138,6 +141,7 @@ TrialScore ScoreAccumulator::finish() const {
   s.total_rmse_deg = std::sqrt(total_ / double(n_)) * k;
   s.heading_rmse_deg = std::sqrt(heading_ / double(n_)) * k;
   s.inclination_rmse_deg = std::sqrt(inclination_ / double(n_)) * k;
+  s.heading_within_1sigma = double(within_) / double(n_);
   return s;
 }
 
@@ -146,6 +150,7 @@ TrialScore run_trial(compass::core::Estimator<T>& estimator, const BroadTrial& t
   using compass::core::EstimatorInput;
   estimator.reset();
   std::vector<compass::core::Quat<T>> out(trial.samples.size());
+  std::vector<double> sigma(trial.samples.size());
   const auto start = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < trial.samples.size(); ++i) {
     const BroadSample& s = trial.samples[i];
@@ -155,14 +160,49 @@ TrialScore run_trial(compass::core::Estimator<T>& estimator, const BroadTrial& t
     in.acc_m_s2 = {t_us, {T(s.acc_m_s2[0]), T(s.acc_m_s2[1]), T(s.acc_m_s2[2])}, true};
     in.mag_ut = {t_us, {T(s.mag_ut[0]), T(s.mag_ut[1]), T(s.mag_ut[2])}, true};
     estimator.update(in);
-    out[i] = estimator.output().q_body_to_enu;
+    const auto o = estimator.output();
+    out[i] = o.q_body_to_enu;
+    sigma[i] = double(o.heading_accuracy_rad);
   }
   const auto stop = std::chrono::steady_clock::now();
   ScoreAccumulator acc;
   for (std::size_t i = 0; i < trial.samples.size(); ++i) {
     const double q[4] = {double(out[i].w), double(out[i].x), double(out[i].y), double(out[i].z)};
-    acc.add(q, trial.samples[i]);
+    acc.add(q, trial.samples[i], sigma[i]);
   }
+  TrialScore score = acc.finish();
+  score.ns_per_sample = double(std::chrono::duration_cast<std::chrono::nanoseconds>(stop - start).count()) /
+                        double(trial.samples.size());
+  return score;
+}
+
+TrialScore run_host_trial(const BroadTrial& trial) {
+  using compass::fusion::HostFusion;
+  compass::fusion::HostFusionSettings settings;
+  settings.ahrs = broad_ahrs_settings();
+  // Calibrated by the dataset's authors and already applied: identity parameters of unknown
+  // residual, but not "never calibrated".
+  settings.calibration.id = 1;
+  HostFusion fusion(settings);
+  struct Out {
+    double q[4];
+    double sigma_rad;
+  };
+  std::vector<Out> out(trial.samples.size());
+  const auto start = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < trial.samples.size(); ++i) {
+    const BroadSample& s = trial.samples[i];
+    const auto t_us = std::uint64_t(std::llround(s.t_s * 1e6));
+    fusion.feed_mag(t_us, {s.mag_ut[0], s.mag_ut[1], s.mag_ut[2]});
+    fusion.feed_imu(t_us, {s.acc_m_s2[0], s.acc_m_s2[1], s.acc_m_s2[2]},
+                    {s.gyro_rad_s[0], s.gyro_rad_s[1], s.gyro_rad_s[2]});
+    const compass::fusion::HostAttitude a = fusion.attitude();
+    for (int k = 0; k < 4; ++k) out[i].q[k] = a.q_body_to_magnetic_enu[k];
+    out[i].sigma_rad = a.heading_accuracy_deg * (3.14159265358979323846 / 180.0);
+  }
+  const auto stop = std::chrono::steady_clock::now();
+  ScoreAccumulator acc;
+  for (std::size_t i = 0; i < trial.samples.size(); ++i) acc.add(out[i].q, trial.samples[i], out[i].sigma_rad);
   TrialScore score = acc.finish();
   score.ns_per_sample = double(std::chrono::duration_cast<std::chrono::nanoseconds>(stop - start).count()) /
                         double(trial.samples.size());

@@ -47,22 +47,30 @@ AttitudeError attitude_error(const double q_est[4], const double q_gt[4]);
 struct TrialScore {
   std::size_t samples{0};  // samples scored (movement == 1, finite truth)
   double total_rmse_deg{0}, heading_rmse_deg{0}, inclination_rmse_deg{0};
+  // Fraction of the scored samples whose heading error is within the estimator's stated 1-sigma
+  // heading accuracy (same samples and same per-sample error as heading_rmse_deg).
+  double heading_within_1sigma{0};
   double ns_per_sample{0};
 };
 
 // Accumulates squared errors; `finish()` gives RMSE in degrees.
 class ScoreAccumulator {
  public:
-  void add(const double q_est[4], const BroadSample& s);
+  // heading_sigma_rad: the stated 1-sigma heading accuracy of this estimate.
+  void add(const double q_est[4], const BroadSample& s, double heading_sigma_rad);
   TrialScore finish() const;
 
  private:
-  std::size_t n_{0};
+  std::size_t n_{0}, within_{0};
   double total_{0}, heading_{0}, inclination_{0};
 };
 
 // Feeds every sample (all three sensors valid, stamped t) to the estimator, scores the output.
 template <typename T>
 TrialScore run_trial(compass::core::Estimator<T>& estimator, const BroadTrial& trial);
+
+// The same through the host fusion as compassd runs it (in-run calibration and heading accuracy
+// included), with the input declared calibrated: BROAD ships calibrated magnetometer data.
+TrialScore run_host_trial(const BroadTrial& trial);
 
 }  // namespace compass::eval

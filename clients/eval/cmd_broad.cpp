@@ -1,7 +1,8 @@
 // compass-eval broad FILE.csv[.gz]... [--estimator host|device|thesis|thesis_static]
 // Runs an estimator over BROAD trials (declination 0, identity calibration: BROAD's field is
 // calibrated and its y axis points to magnetic north) and prints one JSON line per trial, then
-// the mean. host = the AHRS in double, device = the AHRS in float (as on the MCU).
+// the mean. host = the host fusion as compassd runs it (the AHRS in double, in-run calibration,
+// heading accuracy; input declared calibrated), device = the AHRS in float (as on the MCU).
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -20,10 +21,7 @@ namespace {
 
 TrialScore score_with(std::string_view estimator, const BroadTrial& trial) {
   using namespace compass::core;
-  if (estimator == "host") {
-    ahrs::Ahrs<double> e(broad_ahrs_settings());
-    return run_trial(e, trial);
-  }
+  if (estimator == "host") return run_host_trial(trial);
   if (estimator == "device") {
     ahrs::Ahrs<float> e(broad_ahrs_settings());
     return run_trial(e, trial);
@@ -41,6 +39,7 @@ nlohmann::json to_json(const std::string& trial, std::string_view estimator, con
                         {"total_rmse_deg", s.total_rmse_deg},
                         {"heading_rmse_deg", s.heading_rmse_deg},
                         {"inclination_rmse_deg", s.inclination_rmse_deg},
+                        {"heading_within_1sigma", s.heading_within_1sigma},
                         {"ns_per_sample", s.ns_per_sample}};
 }
 
@@ -79,6 +78,7 @@ int run_broad(const BroadOptions& o) {
     sum.total_rmse_deg += s.total_rmse_deg;
     sum.heading_rmse_deg += s.heading_rmse_deg;
     sum.inclination_rmse_deg += s.inclination_rmse_deg;
+    sum.heading_within_1sigma += s.heading_within_1sigma;
     sum.ns_per_sample += s.ns_per_sample;
     ++trials;
   }
@@ -88,6 +88,7 @@ int run_broad(const BroadOptions& o) {
     mean.total_rmse_deg /= n;
     mean.heading_rmse_deg /= n;
     mean.inclination_rmse_deg /= n;
+    mean.heading_within_1sigma /= n;
     mean.ns_per_sample /= n;
     nlohmann::json j = to_json("mean", estimator, mean);
     j["trials"] = trials;
@@ -100,7 +101,7 @@ std::function<int()> setup_broad(CLI::App& app) {
   auto o = std::make_shared<BroadOptions>();
   app.add_option("FILE", o->files, "BROAD trials, .csv or .csv.gz (one JSON line each, then the mean)")->required();
   app.add_option("--estimator", o->estimator,
-                 "host: the AHRS in double; device: the same in float (as on the MCU); thesis: the thesis's gyro "
+                 "host: the host fusion as compassd runs it (AHRS in double, in-run calibration); device: the same in float (as on the MCU); thesis: the thesis's gyro "
                  "integration from its static solution; thesis_static: its rotation-matrix solution alone")
       ->capture_default_str();
   return [o] { return run_broad(*o); };

@@ -60,21 +60,22 @@ TEST(BroadMetric, RmseSkipsRestAndOccludedSamples) {
   s.movement = true;
   double e[4];
   to_array(about_z(3 * kDeg), e);
-  acc.add(e, s);
+  acc.add(e, s, 3.5 * kDeg);  // within its stated 1-sigma
   to_array(about_z(-4 * kDeg), e);
-  acc.add(e, s);
+  acc.add(e, s, 3.5 * kDeg);  // beyond it
   BroadSample rest = s;
   rest.movement = false;
   to_array(about_z(50 * kDeg), e);
-  acc.add(e, rest);
+  acc.add(e, rest, 90 * kDeg);
   BroadSample occluded = s;
   occluded.q_gt[1] = std::nan("");
-  acc.add(e, occluded);
+  acc.add(e, occluded, 90 * kDeg);
   const TrialScore r = acc.finish();
   EXPECT_EQ(r.samples, 2u);
   EXPECT_NEAR(r.heading_rmse_deg, std::sqrt((9.0 + 16.0) / 2.0), 1e-9);
   EXPECT_NEAR(r.total_rmse_deg, std::sqrt((9.0 + 16.0) / 2.0), 1e-9);
   EXPECT_NEAR(r.inclination_rmse_deg, 0.0, 1e-5);
+  EXPECT_DOUBLE_EQ(r.heading_within_1sigma, 0.5);  // the same two samples
 }
 
 TEST(BroadLoader, ParsesCountsBadRowsAndNamesTheTrial) {

@@ -9,3 +9,4 @@ compass_gtest(NAME test_sphere_coverage SOURCES test_sphere_coverage.cpp LIBS co
 compass_gtest(NAME test_six_face_full SOURCES test_six_face_full.cpp LIBS compass_fusion LABELS unit)
 compass_gtest(NAME test_gyro_matrix_fit SOURCES test_gyro_matrix_fit.cpp LIBS compass_fusion LABELS unit)
 compass_gtest(NAME test_full_procedure SOURCES test_full_procedure.cpp LIBS compass_fusion LABELS unit)
+compass_gtest(NAME test_in_run_calibration SOURCES test_in_run_calibration.cpp LIBS compass_fusion LABELS unit)

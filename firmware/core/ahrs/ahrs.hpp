@@ -133,6 +133,27 @@ class Ahrs final : public Estimator<T> {
   // Orientation without the magnetometer (heading arbitrary but continuous).
   Quat<T> quat6d() const { return q_acc_ * q_gyr_; }
 
+  // Hooks for a caller that judges the field by more than its norm and dip (the host's in-run
+  // calibration). Unused, they change nothing.
+  // While held, no field sample moves the heading: it is carried by the gyroscope and its
+  // variance grows as during a rejection.
+  void hold_heading(bool on) { heading_hold_ = on; }
+  // The field's correction changed (new hard/soft iron): the learned norm and dip no longer
+  // apply and are learned again as at switch-on; restart_heading also lets the heading converge
+  // afresh, as at switch-on (the old one came from the wrongly corrected field).
+  void forget_field_reference(bool restart_heading) {
+    state_.mag_ref_norm_ut = T(0);
+    state_.mag_ref_dip_rad = T(0);
+    state_.mag_disturbed = true;
+    mag_candidate_norm_ = T(-1);
+    mag_candidate_time_s_ = T(0);
+    mag_undisturbed_time_s_ = T(0);
+    if (restart_heading) {
+      k_mag_init_ = T(1);
+      heading_var_rad2_ = kPi * kPi;
+    }
+  }
+
  private:
   static constexpr T kPi = T(3.14159265358979323846);
   static bool finite(const Vec3<T>& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
@@ -450,7 +471,8 @@ class Ahrs final : public Estimator<T> {
     // field whose recent azimuth (over 2 rest_filter_tau_s) leaves its average since the hold
     // began is a rotation the gyro tests missed; else the heading combines the estimate at the
     // hold's start with the field's growing average.
-    const bool usable = !settings_.mag_disturbance_rejection || !state_.mag_disturbed || state_.mag_ref_norm_ut == T(0);
+    const bool usable = !heading_hold_ && (!settings_.mag_disturbance_rejection || !state_.mag_disturbed ||
+                                           state_.mag_ref_norm_ut == T(0));
     bool held = false, departed = false;
     if (state_.rest_hold && usable) {
       if (hold_.mag_n == T(0)) hold_.az_ref = azimuth;
@@ -491,11 +513,11 @@ class Ahrs final : public Estimator<T> {
         if (state_.mag_reject_time_s < T(0)) state_.mag_reject_time_s = T(0);
       }
     }
-    if (state_.rest_hold || departed) {
+    if (state_.rest_hold || departed || heading_hold_) {
       k = T(0);  // held and the field unusable: nothing moves the heading
     }
     // Fast initial convergence: gain at least 1/N for the N-th sample while N < tau/dt.
-    if (k_mag_init_ != T(0)) {
+    if (k_mag_init_ != T(0) && !heading_hold_) {
       if (k < k_mag_init_) k = k_mag_init_;
       k_mag_init_ = k_mag_init_ / (k_mag_init_ + T(1));
       if (k_mag_init_ * T(settings_.tau_mag_s) < dt) k_mag_init_ = T(0);
@@ -615,6 +637,7 @@ class Ahrs final : public Estimator<T> {
   typename LatencyEstimator<T, kHist>::Gains mag_latency_gains_{};
   Vec3<T> last_gyro_{};
   bool have_acc_{false}, have_mag_{false}, gyro_saturated_{false};
+  bool heading_hold_{false};  // hold_heading(): kept across reset(), it is the caller's decision
 };
 
 }  // namespace compass::core::ahrs

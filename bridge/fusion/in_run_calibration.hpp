@@ -1,0 +1,121 @@
+// In-run magnetometer calibration: learns the hard iron (on top of the stored calibration) from
+// the rotation history while the compass is used, and tells a field that moves with the compass
+// from one that only rotates.
+//
+// A world-fixed field seen through the gyro-integrated attitude is constant; iron that moves with
+// the compass is not: its offset turns with the compass. Two tests follow from that:
+//  - consistency: the spread of the field in the gyro's world frame over a few seconds. A magnet
+//    attached or removed (a step), or a wrong hard iron while turning, spreads it; the heading is
+//    then held on the gyroscope;
+//  - the fit: over the rotation history (one sample per few degrees turned), the hard iron h that
+//    keeps both the norm |m - h| and the vertical component up·(m - h) constant. Both are blind to
+//    the heading's slow drift about the vertical, so the history can be long. A constant world-fixed
+//    disturbance changes only the constants, never h: it is not learned as iron.
+// A spread that lasts (the iron changed) restarts the history, so the fit sees only the new iron.
+// The estimate never replaces the stored calibration: it is subtracted from the field the stored
+// calibration produced.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+
+#include "bridge/fusion/calibration_model.hpp"
+#include "bridge/fusion/host_fusion.hpp"
+
+namespace compass::fusion {
+
+struct InRunCalibrationSettings {
+  double sample_spacing_deg{4.0};     // rotation between two history samples
+  double history_s{90.0};             // longest history kept (s)
+  std::size_t history_samples{240};   // most history samples kept
+  std::size_t min_samples{40};        // history needed before a fit counts
+  double consistency_tau_s{1.5};      // window of the world-frame spread
+  double spread_threshold{0.1};       // spread / |B| that counts as inconsistent
+  double change_time_s{2.0};          // inconsistent this long: the iron changed, history restarts
+  double max_hold_s{60.0};            // longest heading hold after a change (gyro drift grows)
+  double converged_sigma{0.01};       // hard-iron 1-sigma (horizontal) / |B| needed to converge
+  double residual_limit_ut{1.0};      // RMS misfit a fit may have: the bar a stored fit must pass
+                                      // (MagFitSettings::max_residual_ut)
+  double prior_sigma_uncalibrated{0.5};  // prior 1-sigma of h / |B| without a stored calibration
+  double prior_sigma_calibrated{0.05};   // the same on top of a stored calibration
+  double update_threshold{0.02};      // |h_fit - h_used| / |B| that makes a new estimate
+  // On top of a stored calibration only iron it clearly misses is learned (a magnet that came
+  // with the compass): smaller offsets are the stored fit's own residual.
+  double update_threshold_calibrated{0.25};
+};
+
+// What the fusion needs to know about the learned correction, per field sample.
+struct InRunCalibrationOutput {
+  Vec3d hard_iron_ut{0, 0, 0};    // subtract from the stored-calibrated field (body frame)
+  bool hold_heading{false};       // the field is not to be trusted for the heading now
+  bool new_estimate{false};       // this sample put a new estimate in use
+  double change_ut{0};            // |new - previous| estimate when new_estimate
+};
+
+class InRunCalibration {
+ public:
+  explicit InRunCalibration(const InRunCalibrationSettings& settings = {});
+
+  // Starts from nothing; `calibrated` says whether a stored calibration is under the estimate.
+  void reset(bool calibrated, InRunCalibrationMode mode);
+
+  // One field sample: time, the stored-calibrated field (µT, body frame), the gyro-integrated
+  // attitude body -> world (w, x, y, z; heading arbitrary but continuous), and whether the
+  // compass is at rest.
+  InRunCalibrationOutput update(std::uint64_t time_us, const Vec3d& mag_cal_ut, const double q_body_to_world[4]);
+
+  InRunCalibrationState state() const { return state_; }
+  std::uint32_t generation() const { return generation_; }
+  const Vec3d& hard_iron_ut() const { return used_; }
+  // 1-sigma heading error (rad) the in-run estimate leaves, for a horizontal field h_ut; NaN when
+  // no estimate is converged.
+  double heading_sigma_rad(double horizontal_ut) const;
+  // Spread of the world-frame field (µT) over the consistency window.
+  double spread_ut() const { return spread_ut_; }
+  double field_ut() const { return field_ut_; }
+  bool holding() const { return hold_; }
+  // The stored calibration with the learned hard iron folded in (apply_mag of the result equals
+  // apply_mag of the stored one minus the estimate).
+  static CalibrationModel compose(const CalibrationModel& stored, const Vec3d& hard_iron_cal_ut);
+
+ private:
+  struct Sample {
+    double t_s;
+    Vec3d m;   // stored-calibrated field, body
+    Vec3d up;  // world up in the body frame
+  };
+  struct Fit {
+    bool ok{false};
+    Vec3d h{0, 0, 0};
+    double residual_ut{0};
+    double sigma_h_ut{0};   // largest 1-sigma of h across the body's mean horizontal plane
+  };
+  Fit fit() const;
+  void restart_history();
+
+  InRunCalibrationSettings settings_;
+  InRunCalibrationMode mode_{InRunCalibrationMode::kHost};
+  InRunCalibrationState state_{InRunCalibrationState::kOff};
+  bool calibrated_{false};
+  std::uint32_t generation_{0};
+  Vec3d used_{0, 0, 0};
+  double used_sigma_ut_{0}, used_residual_ut_{0};
+  std::deque<Sample> history_;
+  double last_q_[4]{1, 0, 0, 0};
+  bool have_last_{false};
+  double last_t_s_{0};
+  bool have_time_{false};
+  // Consistency (world-frame mean and spread).
+  double w_mean_[3]{0, 0, 0};
+  double w_var_{0};
+  int w_n_{0};
+  double spread_ut_{0};
+  double field_ut_{0};
+  double inconsistent_s_{0};
+  bool change_pending_{false};
+  double change_t_s_{0};
+  bool hold_{false};
+};
+
+}  // namespace compass::fusion
