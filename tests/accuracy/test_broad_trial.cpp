@@ -59,9 +59,10 @@ TEST(BroadTrial, SlowerMagnetometerAndLowerRate) {
     in.acc_m_s2 = {t_us, {s.acc_m_s2[0], s.acc_m_s2[1], s.acc_m_s2[2]}, true};
     in.mag_ut = {t_us, {s.mag_ut[0], s.mag_ut[1], s.mag_ut[2]}, i % 3 == 0};
     e.update(in);
-    const auto q = e.output().q_body_to_enu;
+    const auto o = e.output();
+    const auto q = o.q_body_to_enu;
     const double qa[4] = {q.w, q.x, q.y, q.z};
-    acc.add(qa, s);
+    acc.add(qa, s, o.heading_accuracy_rad);
   }
   const TrialScore r = acc.finish();
   EXPECT_GT(r.samples, 5000u);
@@ -78,4 +79,18 @@ TEST(BroadTrial, ThesisBaselinesAreWorseButSane) {
   const TrialScore ss = run_trial(stat, trial());
   EXPECT_LT(ss.total_rmse_deg, 30.0);  // sane: the frames agree
   EXPECT_GT(ss.total_rmse_deg, sa.total_rmse_deg);
+}
+
+// The host fusion as compassd runs it (in-run calibration on, the input declared calibrated): on
+// this clean trial it keeps the stored calibration (nothing learned) and matches the estimator
+// alone, and its stated 1-sigma is neither a wide claim nor a narrow one.
+TEST(BroadTrial, HostFusionKeepsACleanCalibrationAndStatesAnHonestAccuracy) {
+  ahrs::Ahrs<double> a(broad_ahrs_settings());
+  const TrialScore sa = run_trial(a, trial());
+  const TrialScore sh = run_host_trial(trial());
+  EXPECT_EQ(sh.samples, sa.samples);
+  EXPECT_NEAR(sh.total_rmse_deg, sa.total_rmse_deg, 0.05);
+  EXPECT_NEAR(sh.heading_rmse_deg, sa.heading_rmse_deg, 0.05);
+  EXPECT_GT(sh.heading_within_1sigma, 0.55);
+  EXPECT_LT(sh.heading_within_1sigma, 0.95);  // 0.89 measured; the 0.85 target is not met here
 }
