@@ -38,7 +38,7 @@ void InRunCalibration::reset(bool calibrated, InRunCalibrationMode mode) {
   w_mean_[0] = w_mean_[1] = w_mean_[2] = 0;
   w_var_ = 0;
   w_n_ = 0;
-  spread_ut_ = field_ut_ = inconsistent_s_ = 0;
+  spread_ut_ = field_ut_ = inconsistent_s_ = inconsistent_since_s_ = 0;
   change_pending_ = hold_ = false;
   change_t_s_ = 0;
   calibrated_ = calibrated;
@@ -48,8 +48,7 @@ void InRunCalibration::reset(bool calibrated, InRunCalibrationMode mode) {
 
 void InRunCalibration::restart_history() {
   // Keep what came since the field became inconsistent: that is the new iron already.
-  const double since = last_t_s_ - inconsistent_s_;
-  while (!history_.empty() && history_.front().t_s < since) history_.pop_front();
+  while (!history_.empty() && history_.front().t_s < inconsistent_since_s_) history_.pop_front();
 }
 
 InRunCalibrationOutput InRunCalibration::update(std::uint64_t time_us, const Vec3d& mag_cal_ut,
@@ -83,6 +82,7 @@ InRunCalibrationOutput InRunCalibration::update(std::uint64_t time_us, const Vec
   const bool judged = w_n_ >= 10;
   const bool inconsistent = judged && spread_ut_ > threshold;
   if (inconsistent) {
+    if (inconsistent_s_ == 0.0) inconsistent_since_s_ = t_s;
     inconsistent_s_ += dt;
   } else if (spread_ut_ < 0.7 * threshold) {
     inconsistent_s_ = 0.0;
@@ -140,7 +140,8 @@ InRunCalibrationOutput InRunCalibration::update(std::uint64_t time_us, const Vec
         // shows one, the stored fit stands (a fit over ordinary motion finds offsets of its own
         // residual's size that would only move the heading).
         const bool first_uncalibrated = !calibrated_ && generation_ == 0;
-        const bool allowed = !calibrated_ || change_pending_;
+        const bool allowed = (!calibrated_ || change_pending_) &&
+                             f.residual_ut <= settings_.improvement_ratio * f.residual_used_ut;
         if ((change > needed && allowed) || first_uncalibrated) {
           used_ = f.h;
           ++generation_;
@@ -215,6 +216,19 @@ InRunCalibration::Fit InRunCalibration::fit() const {
   f.sigma_h_ut = std::sqrt(std::max(0.0, eig.eigenvalues().maxCoeff()));
   f.h = {x(0), x(1), x(2)};
   f.residual_ut = rms(x);
+  // With the hard iron in use the two constants are plain means.
+  Eigen::Matrix<double, 5, 1> xu;
+  xu.head<3>() = Eigen::Vector3d(used_[0], used_[1], used_[2]);
+  double c = 0, bz = 0;
+  for (const Sample& s : history_) {
+    const Eigen::Vector3d m(s.m[0], s.m[1], s.m[2]);
+    const Eigen::Vector3d up(s.up[0], s.up[1], s.up[2]);
+    c += m.squaredNorm() / (2 * b) - m.dot(xu.head<3>()) / b;
+    bz += up.dot(m - xu.head<3>());
+  }
+  xu(3) = c / double(count);
+  xu(4) = bz / double(count);
+  f.residual_used_ut = rms(xu);
   f.ok = f.sigma_h_ut < settings_.converged_sigma * b && std::isfinite(f.residual_ut);
   return f;
 }

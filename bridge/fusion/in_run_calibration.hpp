@@ -39,10 +39,13 @@ struct InRunCalibrationSettings {
                                       // (MagFitSettings::max_residual_ut)
   double prior_sigma_uncalibrated{0.5};  // prior 1-sigma of h / |B| without a stored calibration
   double prior_sigma_calibrated{0.05};   // the same on top of a stored calibration
+  // A new estimate must explain the field clearly better than the one in use: its misfit at most
+  // this fraction of the one in use (else the iron did not change, the field is merely noisy).
+  double improvement_ratio{1.0};
   double update_threshold{0.02};      // |h_fit - h_used| / |B| that makes a new estimate
   // On top of a stored calibration only iron it clearly misses is learned (a magnet that came
   // with the compass): smaller offsets are the stored fit's own residual.
-  double update_threshold_calibrated{0.25};
+  double update_threshold_calibrated{0.1};
 };
 
 // What the fusion needs to know about the learned correction, per field sample.
@@ -89,6 +92,7 @@ class InRunCalibration {
     bool ok{false};
     Vec3d h{0, 0, 0};
     double residual_ut{0};
+    double residual_used_ut{0};  // the same misfit with the hard iron in use
     double sigma_h_ut{0};   // largest 1-sigma of h across the body's mean horizontal plane
   };
   Fit fit() const;
@@ -112,7 +116,7 @@ class InRunCalibration {
   int w_n_{0};
   double spread_ut_{0};
   double field_ut_{0};
-  double inconsistent_s_{0};
+  double inconsistent_s_{0}, inconsistent_since_s_{0};
   bool change_pending_{false};
   double change_t_s_{0};
   bool hold_{false};
