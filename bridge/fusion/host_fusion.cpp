@@ -48,6 +48,12 @@ constexpr double kMinMaxResidualFactor = 2.0;
 // 0.4 in three; each fold chose without its own trial).
 constexpr double kResidualToHeading = 0.3;
 
+// An in-run estimate with no stored calibration under it has no soft iron: the misfit the hard-iron
+// fit leaves understates the heading error of the soft iron it cannot model. Frozen at 3 on the
+// uncalibrated simulator scenarios (3 seeds each: converged 1-sigma coverage 0.67..0.80; 2 gave
+// 0.44..0.69, 5 gave 0.89..1.00).
+constexpr double kInRunAloneFactor = 3.0;
+
 // A min/max fit: per-axis scales only (a diagonal soft iron that is not the identity; identity
 // parameters come from a calibration applied upstream).
 bool minmax_soft_iron(const CalibrationModel& c) {
@@ -129,7 +135,8 @@ double HostFusion::Impl::heading_sigma_deg(const core::EstimatorOutput<double>& 
   if (!have_mag) {
     cal_deg = 0.0;
   } else if (in_run.state() == InRunCalibrationState::kConverged && h > 0) {
-    cal_deg = std::max(floor_deg, kResidualToHeading * in_run.heading_sigma_rad(h) * kRadToDeg);
+    const double k = is_identity(settings.calibration) ? kResidualToHeading * kInRunAloneFactor : kResidualToHeading;
+    cal_deg = std::max(floor_deg, k * in_run.heading_sigma_rad(h) * kRadToDeg);
   } else if (is_identity(settings.calibration)) {
     cal_deg = kUncalibratedHeadingSigmaDeg;
   } else if (h > 0) {

@@ -16,3 +16,6 @@ endif()
 compass_gtest(NAME test_eval_scenarios SOURCES test_eval_scenarios.cpp LIBS nlohmann_json::nlohmann_json
               LABELS accuracy TIMEOUT 300)
 add_dependencies(test_eval_scenarios compass-eval)
+compass_gtest(NAME test_scenario_accuracy SOURCES test_scenario_accuracy.cpp LIBS nlohmann_json::nlohmann_json
+              LABELS accuracy TIMEOUT 120)
+add_dependencies(test_scenario_accuracy compass-eval)
