@@ -140,10 +140,14 @@ InRunCalibrationOutput InRunCalibration::update(std::uint64_t time_us, const Vec
         // shows one, the stored fit stands (a fit over ordinary motion finds offsets of its own
         // residual's size that would only move the heading).
         const bool first_uncalibrated = !calibrated_ && generation_ == 0;
-        const bool allowed = (!calibrated_ || change_pending_) &&
-                             f.residual_ut <= settings_.improvement_ratio * f.residual_used_ut;
+        // The stored calibration is taken back whenever the fit agrees with it again (the iron
+        // went away, even if too gently for the consistency test).
+        const bool back_to_stored = calibrated_ && norm3(f.h) <= needed && norm3(used_) > 0.0;
+        const bool allowed = ((!calibrated_ || change_pending_) &&
+                              f.residual_ut <= settings_.improvement_ratio * f.residual_used_ut) ||
+                             back_to_stored;
         if ((change > needed && allowed) || first_uncalibrated) {
-          used_ = f.h;
+          used_ = back_to_stored ? Vec3d{0, 0, 0} : f.h;
           ++generation_;
           out.new_estimate = true;
           out.change_ut = change;
