@@ -109,7 +109,7 @@ InRunCalibrationOutput InRunCalibration::update(std::uint64_t time_us, const Vec
            (!history_.empty() && t_s - history_.front().t_s > settings_.history_s))
       history_.pop_front();
   }
-  if (pushed && history_.size() >= settings_.min_samples) {
+  if (pushed && history_.size() >= (change_pending_ && calibrated_ ? settings_.min_samples_change : settings_.min_samples)) {
     const Fit f = fit();
     const double b = field_ut_ > 1.0 ? field_ut_ : 1.0;
     if (f.ok) {

@@ -30,6 +30,8 @@ struct InRunCalibrationSettings {
   double history_s{90.0};             // longest history kept (s)
   std::size_t history_samples{240};   // most history samples kept
   std::size_t min_samples{40};        // history needed before a fit counts
+  std::size_t min_samples_change{80}; // the same for a change of iron on a stored calibration (learnt
+                                      // in haste it costs more than holding the heading longer)
   double consistency_tau_s{1.5};      // window of the world-frame spread
   double spread_threshold{0.1};       // spread / |B| that counts as inconsistent
   double change_time_s{2.0};          // inconsistent this long: the iron changed, history restarts
