@@ -289,3 +289,30 @@ TEST(Ahrs, RejectsExternalAcceleration) {
   run([](double) { return Vec3<double>{9.0, 0, 0}; }, 10.0, est, t, flagged);
   EXPECT_TRUE(flagged);
 }
+
+// The caller's hooks: held, a field turned by 30° at the same norm and dip (which the estimator's
+// own test lets through) does not move the heading; released, it does. Forgetting the reference
+// makes the estimator learn the field again as at switch-on.
+TEST(Ahrs, HoldHeadingAndForgetFieldReference) {
+  SimSettings s;
+  ahrs::Ahrs<double> est;
+  Quat<double> q = kTilted;
+  double t = 0;
+  simulate<double>(est, q, Vec3<double>{}, 30.0, s, t);
+  const Vec3<double> f = s.field_enu_ut;
+  const double c = std::cos(30 * kDeg), sn = std::sin(30 * kDeg);
+  s.field_enu_ut = {c * f.x + sn * f.y, -sn * f.x + c * f.y, f.z};  // the horizontal field turned
+  est.hold_heading(true);
+  Quat<double> out = simulate<double>(est, q, Vec3<double>{}, 20.0, s, t);
+  EXPECT_LT(angle_between(out, q), 0.2 * kDeg);
+  EXPECT_FALSE(est.state().mag_disturbed);  // norm and dip agree: only the hold kept it out
+  est.hold_heading(false);
+  out = simulate<double>(est, q, Vec3<double>{}, 60.0, s, t);
+  EXPECT_GT(angle_between(out, q), 20 * kDeg);
+  est.forget_field_reference(false);
+  EXPECT_EQ(est.state().mag_ref_norm_ut, 0.0);
+  EXPECT_TRUE(est.state().mag_disturbed);
+  simulate<double>(est, q, Vec3<double>{}, 10.0, s, t);
+  EXPECT_FALSE(est.state().mag_disturbed);
+  EXPECT_NEAR(est.state().mag_ref_norm_ut, std::sqrt(f.x * f.x + f.y * f.y + f.z * f.z), 0.5);
+}
