@@ -20,7 +20,7 @@ compass_warnings(compass_session)
 target_link_libraries(compass_session PUBLIC compass_service_base compass_protocol spdlog::spdlog)
 
 # The daemon: sessions + pipelines (mapping, host fusion, cross-check, publishing) + DDS commands.
-add_library(compass_daemon STATIC device_pipeline.cpp daemon.cpp daemon_hotplug.cpp hotplug_watch.cpp simulation.cpp
+add_library(compass_daemon STATIC device_pipeline.cpp in_run_calibration.cpp daemon.cpp daemon_hotplug.cpp hotplug_watch.cpp simulation.cpp
   nmea_output.cpp nmea_sinks.cpp
   command_guard.cpp command_replies.cpp dds_log_sink.cpp dds_profile_check.cpp foreign_writer_watch.cpp
   log_limiter.cpp peer_device_names.cpp)

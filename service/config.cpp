@@ -33,6 +33,15 @@ double StreamRates::slowest_period_s() const {
   return slowest;
 }
 
+const char* in_run_calibration_name(InRunCalibration mode) {
+  switch (mode) {
+    case InRunCalibration::kOff: return "off";
+    case InRunCalibration::kHost: return "host";
+    case InRunCalibration::kDevice: return "device";
+  }
+  return "host";
+}
+
 std::string local_hostname() {
   char buf[256] = {};
   if (gethostname(buf, sizeof buf - 1) != 0 || buf[0] == '\0') return "localhost";
@@ -310,7 +319,7 @@ void parse_device(Reader& r, const toml::table& t, const std::string& prefix, co
                   DeviceConfig& dev) {
   r.check_keys(t, prefix,
                {"name", "device_id", "port", "baud", "rates", "estimator", "mounting", "ros2_namespace", "ros2_source",
-                "capture", "nmea"});
+                "capture", "nmea", "in_run_calibration"});
   if (!r.get_string(t, prefix, "name", dev.name)) {
     if (t.get("name") == nullptr) r.error(&t, prefix + ".name", "missing (every device needs a name)");
   } else if (dev.name.size() > kDeviceNameMax) {
@@ -379,6 +388,19 @@ void parse_device(Reader& r, const toml::table& t, const std::string& prefix, co
       dev.ros2_source = Ros2Source::kDevice;
     } else {
       r.error(t.get("ros2_source"), prefix + ".ros2_source", "\"" + ros2_source + "\" is not one of host, device");
+    }
+  }
+  std::string in_run;
+  if (r.get_string(t, prefix, "in_run_calibration", in_run)) {
+    bool known = false;
+    for (InRunCalibration mode : {InRunCalibration::kOff, InRunCalibration::kHost, InRunCalibration::kDevice}) {
+      if (in_run != in_run_calibration_name(mode)) continue;
+      dev.in_run_calibration = mode;
+      known = true;
+    }
+    if (!known) {
+      r.error(t.get("in_run_calibration"), prefix + ".in_run_calibration",
+              "\"" + in_run + "\" is not one of off, host, device");
     }
   }
   r.get_bool(t, prefix, "capture", dev.capture);

@@ -39,6 +39,11 @@ enum class PortKind { kTty, kTcp };
 // Whose attitude the ROS 2 Imu twin carries: the daemon's host fusion or the device's own estimate.
 enum class Ros2Source { kHost, kDevice };
 
+// What becomes of the hard and soft iron host fusion learns while the compass turns: nothing (off),
+// used by host fusion only (host), or also sent to the device as SET_CALIBRATION, never stored (device).
+enum class InRunCalibration { kOff, kHost, kDevice };
+const char* in_run_calibration_name(InRunCalibration mode);  // "off" | "host" | "device"
+
 // A host:port as written and as parsed (a numeric IPv4 or IPv6 address; "[::1]:10110" for IPv6).
 struct NmeaEndpoint {
   std::string text;  // as written
@@ -74,6 +79,7 @@ struct DeviceConfig {
   Ros2Source ros2_source = Ros2Source::kHost;  // "host" | "device": the Imu twin's orientation
   bool capture = false;        // write a capture file of the raw stream
   NmeaConfig nmea;
+  InRunCalibration in_run_calibration = InRunCalibration::kHost;  // "off" | "host" | "device"
 
   bool operator==(const DeviceConfig&) const = default;
 };

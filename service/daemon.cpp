@@ -338,6 +338,11 @@ const DevicePipeline* Daemon::device(const std::string& name) const {
   return it == devices_.end() ? nullptr : it->second.pipeline.get();
 }
 
+DevicePipeline* Daemon::device(const std::string& name) {
+  auto it = devices_.find(name);
+  return it == devices_.end() ? nullptr : it->second.pipeline.get();
+}
+
 Daemon::Device* Daemon::find_device(const std::string& id_or_name) {
   if (auto it = devices_.find(id_or_name); it != devices_.end()) return &it->second;
   for (auto& [name, dev] : devices_) {
@@ -565,7 +570,7 @@ void Daemon::handle_command(const compass_msg_CommandRequest& req, dds_instance_
         describe_sender(writer_identity(command_reader_->handle(), writer), req.client_id, domain_secured_);
     const std::string what = protocol::message_type_name(m.type());
     spdlog::info("command {} #{} from {} for {}", what, req.request_id, sender, device_id);
-    dev->session->send_command(m, [this, req, device_id, sender, what](const CommandResult& r) {
+    auto done = [this, req, device_id, sender, what](const CommandResult& r) {
       const compass_msg_CommandResult result = r.outcome == CommandOutcome::kAck    ? compass_msg_ACK
                                                : r.outcome == CommandOutcome::kNack ? compass_msg_NACK
                                                : r.outcome == CommandOutcome::kTimeout ? compass_msg_TIMEOUT
@@ -575,8 +580,49 @@ void Daemon::handle_command(const compass_msg_CommandRequest& req, dds_instance_
       if (r.outcome == CommandOutcome::kNack) text += " (device result code " + std::to_string(code) + ")";
       spdlog::info("command {} #{} from {} for {}: {}", what, req.request_id, sender, device_id, text);
       answer(req, device_id, result, code, text);
-    });
+    };
+    // A calibration run restarts the in-run learning (the device's fit is the better model; the
+    // learning continues on top of it once it arrives).
+    if (req.kind == compass_msg_CALIBRATION_START)
+      dev->pipeline->restart_in_run_calibration("a calibration run was asked for");
+    if (req.kind == compass_msg_CALIBRATION_STORE) {
+      if (auto stored = dev->pipeline->model_to_restore_before_store()) {
+        store_after_putting_back(*dev, *stored, req, std::move(m), std::move(done));
+        return;
+      }
+    }
+    dev->session->send_command(m, std::move(done));
   }
+}
+
+// A CALIBRATION_STORE to a device that runs a pushed in-run estimate would store that estimate
+// over the stored calibration. The stored model goes back first, and SAVE_PARAMS follows only once
+// the device has acknowledged it; otherwise nothing is stored and the requester is told why.
+void Daemon::store_after_putting_back(Device& dev, const protocol::CalibrationModel& stored,
+                                      const compass_msg_CommandRequest& req, protocol::Message save,
+                                      std::function<void(const CommandResult&)> done) {
+  const std::string device_id = dev.session->device_id();
+  spdlog::info("{}: the device runs an in-run calibration estimate; calibration {:08x} goes back before "
+               "CALIBRATION_STORE, so that the estimate is not stored", device_id, stored.calibration_id);
+  protocol::SetCalibration sc{};
+  sc.model = stored;
+  std::weak_ptr<DeviceSession> session = dev.session;
+  dev.session->send_command(protocol::make_message(sc), [this, session, req, device_id, save, done,
+                                                        id = stored.calibration_id](const CommandResult& r) {
+    auto s = session.lock();
+    if (r.outcome == CommandOutcome::kAck && s) {
+      s->send_command(save, done);
+      return;
+    }
+    const std::string text = std::string("nothing stored: putting calibration back before storing failed (") +
+                             outcome_text(r.outcome) + ")";
+    spdlog::warn("{}: {} {:08x}", device_id, text, id);
+    const compass_msg_CommandResult result = r.outcome == CommandOutcome::kNack      ? compass_msg_NACK
+                                             : r.outcome == CommandOutcome::kTimeout ? compass_msg_TIMEOUT
+                                                                                     : compass_msg_LINK_DOWN;
+    answer(req, device_id, result, r.outcome == CommandOutcome::kNack ? static_cast<std::uint8_t>(r.device_code) : 0,
+           text);
+  });
 }
 
 }  // namespace compass::service

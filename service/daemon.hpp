@@ -8,6 +8,7 @@
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <boost/asio/steady_timer.hpp>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -60,6 +61,7 @@ class Daemon {
 
   std::size_t device_count() const { return devices_.size(); }
   const DevicePipeline* device(const std::string& name) const;
+  DevicePipeline* device(const std::string& name);
   std::string status_text() const;
   std::uint64_t reloads() const { return reloads_; }
   // Executes commands at all: enabled, and the domain secured or loopback-only or explicitly allowed.
@@ -93,6 +95,9 @@ class Daemon {
   void on_device_infos();
   void poll_foreign_writers();
   void handle_command(const compass_msg_CommandRequest& req, dds_instance_handle_t writer);
+  void store_after_putting_back(Device& dev, const protocol::CalibrationModel& stored,
+                                const compass_msg_CommandRequest& req, protocol::Message save,
+                                std::function<void(const CommandResult&)> done);
   void assess_exposure(const std::string& cyclone_config);
   void refuse(const compass_msg_CommandRequest& request, const std::string& device_id,
               compass_msg_CommandResult result, const std::string& message);

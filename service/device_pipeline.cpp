@@ -110,13 +110,16 @@ DevicePipeline::DevicePipeline(bridge::BridgeDomain& domain, PipelineSettings se
     : settings_(std::move(settings)),
       mapper_(mapper_settings(settings_)),
       publisher_(domain, publisher_settings(settings_)),
-      fusion_([&] {
+      fusion_settings_([&] {
         fusion::HostFusionSettings f;
         f.location = to_fusion(settings_.location);
+        f.in_run_calibration = to_fusion(settings_.device.in_run_calibration);
         return f;
       }()),
+      fusion_(fusion_settings_),
       cross_check_(settings_.cross_check),
-      mounting_(settings_.device.mounting) {
+      mounting_(settings_.device.mounting),
+      in_run_push_(settings_.in_run_push_interval) {
   const double host_hz = settings_.device.rates.attitude_hz > 0 ? settings_.device.rates.attitude_hz : 100.0;
   host_period_us_ = static_cast<std::uint64_t>(1e6 / host_hz);
   // The device's attitude is published in the host's frame: true north with the declination host
@@ -174,16 +177,114 @@ void DevicePipeline::on_message(DeviceSession& session, const protocol::Message&
 // estimator with it (the old attitude and the field reference it learnt were made with the old
 // model). Host fusion does the same at the same frame: the next samples feed both restarted
 // estimators, so the two agree at once instead of the host re-learning its reference for half a
-// minute.
+// minute. A model with a new calibration_id is a new stored calibration: what host fusion learnt in
+// the run was learnt on top of the old one, so it starts afresh, in-run learning included. The
+// device sending back an in-run estimate pushed to it changes nothing on the host: host fusion
+// already applies the stored model and that estimate to the raw counts, and taking the echo as the
+// stored model would apply the learnt iron twice.
 void DevicePipeline::on_calibration(const compass_msg_Calibration& s) {
-  const auto problems = fusion_.set_calibration(fusion::from_protocol(mapper_.calibration()));
+  const protocol::CalibrationModel& model = mapper_.calibration();
+  cross_check_.reset();
+  in_run_push_.note_device_model(model.calibration_id);
+  if (in_run_push_.is_pushed(model.calibration_id)) {
+    spdlog::debug("{}: the device runs the in-run calibration estimate {:08x}", settings_.device.name,
+                  model.calibration_id);
+    return;
+  }
+  const bool new_model = !have_stored_calibration_ || model.calibration_id != stored_calibration_.calibration_id;
+  stored_calibration_ = model;
+  have_stored_calibration_ = true;
+  std::vector<std::string> problems;
+  if (new_model) {
+    problems = restart_fusion(fusion::from_protocol(model));
+  } else {
+    problems = fusion_.set_calibration(fusion::from_protocol(model));
+    fusion_.reset();
+  }
+  // Either way the device now runs its stored model: an estimate it had is gone (a reboot), and
+  // the newest one is sent again.
+  in_run_push_.restart();
   if (!problems.empty()) {
     ++counters_.calibrations_refused;
     spdlog::warn("{}: the device's calibration {} is not used by host fusion: {}", settings_.device.name,
                  s.calibration_id, problems.front());
   }
-  fusion_.reset();
-  cross_check_.reset();
+}
+
+std::vector<std::string> DevicePipeline::restart_fusion(const fusion::CalibrationModel& model) {
+  fusion::HostFusion fresh(fusion_settings_);
+  std::vector<std::string> problems = fresh.set_calibration(model);
+  if (!problems.empty()) fresh.set_calibration(fusion_.calibration());  // the old model stays in use
+  fusion_ = std::move(fresh);
+  return problems;
+}
+
+void DevicePipeline::restart_in_run_calibration(const std::string& why) {
+  if (settings_.device.in_run_calibration == InRunCalibration::kOff) return;
+  spdlog::info("{}: in-run calibration starts again ({})", settings_.device.name, why);
+  restart_fusion(fusion_.calibration());
+  in_run_push_.restart();
+}
+
+fusion::InRunCalibrationStatus DevicePipeline::in_run_status() const {
+  return in_run_source_ ? in_run_source_() : fusion_.in_run_calibration();
+}
+
+std::optional<protocol::CalibrationModel> DevicePipeline::model_to_restore_before_store() const {
+  if (!in_run_push_.device_holds_estimate()) return std::nullopt;
+  return stored_calibration_;
+}
+
+bool DevicePipeline::device_collecting() const {
+  compass_msg_DeviceStatus st{};
+  mapper_.fill_status(st);
+  return st.calibration_state == compass_msg_COLLECTING;
+}
+
+// After each magnetometer sample: a change of state is logged once; in mode "device" a newly
+// converged estimate goes to the device (SET_CALIBRATION, never SAVE_PARAMS), at most once per
+// interval, not while the device runs its own calibration, and only on a streaming link.
+void DevicePipeline::check_in_run_calibration() {
+  const fusion::InRunCalibrationStatus st = in_run_status();
+  if (st.state != logged_in_run_state_) {
+    spdlog::info("{}: in-run calibration {} -> {} (estimate {})", settings_.device.name,
+                 in_run_state_name(logged_in_run_state_), in_run_state_name(st.state), st.generation);
+    logged_in_run_state_ = st.state;
+  }
+  if (settings_.device.in_run_calibration != InRunCalibration::kDevice || !session_) return;
+  if (st.state != fusion::InRunCalibrationState::kConverged || session_->state() != LinkState::kStreaming) return;
+  if (device_collecting()) return;
+  std::string why_unfit;
+  const auto model =
+      in_run_push_.poll(st, stored_calibration_.calibration_id, std::chrono::steady_clock::now(), &why_unfit);
+  if (!model) {
+    if (!why_unfit.empty())
+      spdlog::warn("{}: in-run calibration estimate {} not sent to the device: {}", settings_.device.name,
+                   st.generation, why_unfit);
+    return;
+  }
+  spdlog::info("{}: in-run calibration estimate {} sent to the device as calibration {:08x} (applied, not stored; "
+               "hard iron {:.2f} {:.2f} {:.2f} uT; {} sent so far)",
+               settings_.device.name, st.generation, model->calibration_id, model->hard_iron_ut[0],
+               model->hard_iron_ut[1], model->hard_iron_ut[2], in_run_push_.counters().sent);
+  protocol::SetCalibration sc{};
+  sc.model = *model;
+  std::weak_ptr<bool> alive = alive_;
+  const std::uint32_t id = model->calibration_id;
+  session_->send_command(protocol::make_message(sc), [this, alive, id](const CommandResult& r) {
+    if (alive.expired()) return;
+    const bool acked = r.outcome == CommandOutcome::kAck;
+    in_run_push_.on_result(acked);
+    if (acked) return;
+    const char* what = r.outcome == CommandOutcome::kNack      ? "refused it (NACK)"
+                       : r.outcome == CommandOutcome::kTimeout ? "did not answer"
+                                                                : "went away";
+    spdlog::log(in_run_failure_logged_ ? spdlog::level::debug : spdlog::level::warn,
+                "{}: the device {} when sent in-run calibration {:08x}; the newest estimate is sent again later{}",
+                settings_.device.name, what, id,
+                in_run_failure_logged_ ? "" : " (further failures are logged at debug level)");
+    in_run_failure_logged_ = true;
+  });
 }
 
 void DevicePipeline::on_imu(compass_msg_RawImu& s, std::int64_t host_ns) {
@@ -206,6 +307,7 @@ void DevicePipeline::on_imu(compass_msg_RawImu& s, std::int64_t host_ns) {
 void DevicePipeline::on_mag(compass_msg_RawMag& s) {
   fusion::Vec3d mag{s.field_measured_ut[0], s.field_measured_ut[1], s.field_measured_ut[2]};
   fusion_.feed_mag(s.device_time_us, mag, (s.status & protocol::kMagStatusOverflow) == 0);
+  check_in_run_calibration();
   mounting_.rotate_vector(s.field_measured_ut);
   mounting_.rotate_vector(s.field_calibrated_ut);
   publisher_.publish(s);
@@ -294,6 +396,7 @@ compass_msg_DeviceStatus DevicePipeline::build_status() const {
   st.foreign_writers = foreign_writers_;
   st.divergence_deg = cross_check_.state().divergence_deg;
   st.divergence_warning = cross_check_.state().warning;
+  st.in_run_calibration = to_idl(in_run_status().state);
   if (!session_) return st;
   const DeviceSession& s = *session_;
   st.link_state = to_idl(s.state());

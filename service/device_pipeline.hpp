@@ -7,7 +7,9 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "bridge/device_publisher.hpp"
 #include "bridge/fusion/host_fusion.hpp"
@@ -15,6 +17,7 @@
 #include "service/config.hpp"
 #include "service/cross_check.hpp"
 #include "service/device_session.hpp"
+#include "service/in_run_calibration.hpp"
 #include "service/mounting.hpp"
 
 namespace compass::service {
@@ -26,6 +29,8 @@ struct PipelineSettings {
   std::string hostname;
   std::string publisher;  // "<hostname>:<pid>"
   bool commands_accepted = false;  // the daemon executes DDS commands for this device
+  // in_run_calibration = "device": at most one estimate per this interval goes to the device.
+  std::chrono::steady_clock::duration in_run_push_interval = kInRunPushInterval;
 };
 
 struct PipelineCounters {
@@ -59,6 +64,20 @@ class DevicePipeline : public SessionSink {
   // Unregisters every instance (clean stop or removal).
   void unregister_all() { publisher_.unregister_all(); }
 
+  // Host fusion's in-run calibration as the daemon sees it (DeviceStatus, the push to the device).
+  fusion::InRunCalibrationStatus in_run_status() const;
+  // Replaces where that status comes from (host fusion by default), so a test can drive the
+  // daemon's side with estimates of its choosing.
+  void set_in_run_status_source(std::function<fusion::InRunCalibrationStatus()> f) { in_run_source_ = std::move(f); }
+  // Host fusion starts afresh, in-run learning included (a calibration run was asked for).
+  void restart_in_run_calibration(const std::string& why);
+  // The stored model, when the device runs a pushed in-run estimate instead: what must be put back
+  // before a CALIBRATION_STORE, so the estimate is never stored.
+  std::optional<protocol::CalibrationModel> model_to_restore_before_store() const;
+  const InRunPushCounters& in_run_push_counters() const { return in_run_push_.counters(); }
+  // The stored model host fusion applies under its in-run estimate.
+  const fusion::CalibrationModel& host_calibration() const { return fusion_.calibration(); }
+
   const PipelineSettings& settings() const { return settings_; }
   const CrossCheckState& cross_check() const { return cross_check_.state(); }
   const PipelineCounters& counters() const { return counters_; }
@@ -72,10 +91,14 @@ class DevicePipeline : public SessionSink {
   void on_calibration(const compass_msg_Calibration& s);
   void publish_host_attitude(const compass_msg_RawImu& imu, std::int64_t host_ns);
   void log_new_errors();
+  void check_in_run_calibration();
+  bool device_collecting() const;
+  std::vector<std::string> restart_fusion(const fusion::CalibrationModel& model);
 
   PipelineSettings settings_;
   bridge::SampleMapper mapper_;
   bridge::DevicePublisher publisher_;
+  fusion::HostFusionSettings fusion_settings_;  // what a fresh host fusion starts from
   fusion::HostFusion fusion_;
   CrossCheck cross_check_;
   MountingRotation mounting_;
@@ -89,6 +112,15 @@ class DevicePipeline : public SessionSink {
   protocol::DecoderCounters logged_{};  // counters at the last error log
   std::uint32_t logged_kinds_ = 0;      // error kinds already logged at warning level
   bool retrying_ = false;  // reopen attempts are under way: log them quietly
+  // The in-run calibration: the model the device stores (the last CALIBRATION that was not the echo
+  // of a pushed estimate), the state last logged, and the push to the device.
+  protocol::CalibrationModel stored_calibration_{};
+  bool have_stored_calibration_ = false;
+  fusion::InRunCalibrationState logged_in_run_state_ = fusion::InRunCalibrationState::kOff;
+  std::function<fusion::InRunCalibrationStatus()> in_run_source_;
+  InRunCalibrationPush in_run_push_;
+  bool in_run_failure_logged_ = false;  // the first refused push is a warning, later ones debug
+  std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);  // outlived by command callbacks
 };
 
 }  // namespace compass::service

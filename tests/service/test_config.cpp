@@ -354,3 +354,48 @@ ros2_source = "device"
   EXPECT_FALSE(bad.config);
   EXPECT_TRUE(has_error(bad, "device[0].ros2_source: \"both\" is not one of host, device")) << all_errors(bad);
 }
+
+TEST(Config, InRunCalibrationIsOffHostOrDeviceAndHostByDefault) {
+  const auto r = parse(R"(
+[[device]]
+name = "a"
+port = "/dev/ttyUSB0"
+[[device]]
+name = "b"
+port = "/dev/ttyUSB1"
+in_run_calibration = "off"
+[[device]]
+name = "c"
+port = "/dev/ttyUSB2"
+in_run_calibration = "device"
+[[device]]
+name = "d"
+port = "/dev/ttyUSB3"
+in_run_calibration = "host"
+)");
+  ASSERT_TRUE(r.config) << all_errors(r);
+  ASSERT_EQ(r.config->devices.size(), 4u);
+  EXPECT_EQ(r.config->devices[0].in_run_calibration, InRunCalibration::kHost);
+  EXPECT_EQ(r.config->devices[1].in_run_calibration, InRunCalibration::kOff);
+  EXPECT_EQ(r.config->devices[2].in_run_calibration, InRunCalibration::kDevice);
+  EXPECT_EQ(r.config->devices[3].in_run_calibration, InRunCalibration::kHost);
+  EXPECT_STREQ(in_run_calibration_name(InRunCalibration::kDevice), "device");
+}
+
+TEST(Config, InRunCalibrationRefusesOtherValuesNamingKeyAndValue) {
+  // Case matters like every other enumerated key; a boolean is not a mode.
+  const auto bad = parse(R"([[device]]
+name = "a"
+port = "/dev/ttyUSB0"
+in_run_calibration = "Device"
+[[device]]
+name = "b"
+port = "/dev/ttyUSB1"
+in_run_calibration = true
+)");
+  EXPECT_FALSE(bad.config);
+  ASSERT_EQ(bad.errors.size(), 2u) << all_errors(bad);
+  EXPECT_TRUE(has_error(bad, "test.toml:4:22: device[0].in_run_calibration: \"Device\" is not one of off, host, device"))
+      << all_errors(bad);
+  EXPECT_TRUE(has_error(bad, "device[1].in_run_calibration: expected a string, got a boolean")) << all_errors(bad);
+}

@@ -15,6 +15,7 @@
 #include "bridge/command_mapping.hpp"
 #include "bridge/dds/reader.hpp"
 #include "bridge/dds/writer.hpp"
+#include "bridge/fusion/calibration_wire.hpp"
 #include "bridge/qos_profiles.hpp"
 #include "fake_device.hpp"
 #include "pty_pair.hpp"
@@ -285,4 +286,116 @@ TEST_F(DaemonTest, CommandsDisabledByDefaultAndDuplicateIdsReported) {
   }, 8s));
   d2.stop();
   d1.stop();
+}
+
+// in_run_calibration = "device": each newly converged estimate of host fusion reaches the device as
+// SET_CALIBRATION (never SAVE_PARAMS), at most once per interval; the device's echo of it does not
+// become host fusion's stored model; a CALIBRATION_STORE puts the stored model back before it stores.
+// The estimates come from a status source the test sets, so the daemon's own path is what runs.
+TEST_F(DaemonTest, InRunEstimatesReachTheDeviceUnstoredInDeviceMode) {
+  namespace protocol = compass::protocol;
+  namespace fusion = compass::fusion;
+  asio::io_context io;
+  Sim a(io), b(io);
+  a.dev.stream(10ms);
+  b.dev.stream(10ms);
+  Config cfg;
+  cfg.devices = {device("a", a.pty.slave_path()), device("b", b.pty.slave_path())};
+  cfg.devices[0].in_run_calibration = InRunCalibration::kDevice;  // b stays at the default, host
+  cfg.commands_enabled = true;
+  DaemonOptions opts;
+  opts.handle_signals = false;
+  opts.hostname = kHost;
+  Daemon daemon(io, cfg, opts);
+  ASSERT_TRUE(daemon.start());
+  Subscriber sub;
+  ASSERT_TRUE(run_until(io, [&] { return sub.streaming(kHost + "/a") && sub.streaming(kHost + "/b"); }, 5s));
+  ASSERT_TRUE(run_until(io, [&] { return sub.requests.matched_readers() > 0 && sub.replies.matched_writers() > 0; }, 5s));
+
+  // The device's stored calibration, as it sends it after boot.
+  protocol::Calibration stored{};
+  stored.model.calibration_id = 0x51;
+  stored.model.hard_iron_ut[0] = 10.0f;
+  stored.model.coverage = 0.8f;
+  a.dev.send(protocol::make_message(stored));
+  ASSERT_TRUE(run_until(io, [&] { return daemon.device("a")->host_calibration().id == 0x51; }, 3s));
+
+  auto shared = std::make_shared<fusion::InRunCalibrationStatus>();
+  fusion::InRunCalibrationStatus& fake = *shared;
+  fake.state = fusion::InRunCalibrationState::kConverging;
+  for (const char* name : {"a", "b"}) daemon.device(name)->set_in_run_status_source([shared] { return *shared; });
+  ASSERT_TRUE(run_until(io, [&] {
+    sub.poll();
+    return sub.last_status[kHost + "/a"].in_run_calibration == compass_msg_IN_RUN_CONVERGING;
+  }, 3s));
+  auto pushes = [&](const Sim& s) {
+    std::vector<protocol::CalibrationModel> out;
+    for (const auto& m : s.dev.received)
+      if (const auto* c = m.get<protocol::SetCalibration>()) out.push_back(c->model);
+    return out;
+  };
+  auto saves = [&](const Sim& s) {
+    int n = 0;
+    for (const auto& m : s.dev.received) n += m.type() == protocol::MessageType::kSaveParams;
+    return n;
+  };
+  EXPECT_TRUE(pushes(a).empty()) << "nothing converged yet";
+
+  fake.state = fusion::InRunCalibrationState::kConverged;
+  fake.generation = 1;
+  fake.estimate = fusion::from_protocol(stored.model);
+  fake.estimate.mag_hard_iron_ut = {12.5, -3.0, 1.0};
+  ASSERT_TRUE(run_until(io, [&] { return pushes(a).size() == 1; }, 3s));
+  const protocol::CalibrationModel pushed = pushes(a)[0];
+  EXPECT_FLOAT_EQ(pushed.hard_iron_ut[0], 12.5f);
+  EXPECT_FLOAT_EQ(pushed.hard_iron_ut[1], -3.0f);
+  EXPECT_NE(pushed.calibration_id, 0x51u) << "the estimate must not pose as the stored model";
+  ASSERT_TRUE(run_until(io, [&] { return daemon.device("a")->in_run_push_counters().acked == 1; }, 3s));
+  ASSERT_TRUE(run_until(io, [&] {
+    sub.poll();
+    return sub.last_status[kHost + "/a"].in_run_calibration == compass_msg_IN_RUN_CONVERGED;
+  }, 3s));
+
+  // A newer estimate within the interval waits; the host-mode device is never sent one.
+  fake.generation = 2;
+  fake.estimate.mag_hard_iron_ut = {13.0, -3.0, 1.0};
+  run_until(io, [] { return false; }, 1500ms);
+  EXPECT_EQ(pushes(a).size(), 1u);
+  EXPECT_TRUE(pushes(b).empty());
+  EXPECT_EQ(daemon.device("a")->in_run_push_counters().sent, 1u);
+
+  // The device sends the estimate back (as the firmware does after SET_CALIBRATION): host fusion
+  // keeps the stored model under its estimate instead of applying the estimate twice.
+  protocol::Calibration echo{};
+  echo.model = pushed;
+  a.dev.send(protocol::make_message(echo));
+  run_until(io, [] { return false; }, 300ms);
+  EXPECT_EQ(daemon.device("a")->host_calibration().id, 0x51u);
+  EXPECT_DOUBLE_EQ(daemon.device("a")->host_calibration().mag_hard_iron_ut[0], 10.0);
+
+  // CALIBRATION_STORE now: the stored model goes back first, then SAVE_PARAMS.
+  EXPECT_EQ(saves(a), 0);
+  compass_msg_CommandRequest r{};
+  std::snprintf(r.device_id, sizeof r.device_id, "%s", (kHost + "/a").c_str());
+  std::snprintf(r.client_id, sizeof r.client_id, "%s", kHost.c_str());
+  r.request_id = 21;
+  r.kind = compass_msg_CALIBRATION_STORE;
+  ASSERT_EQ(sub.requests.write(r), DDS_RETCODE_OK);
+  std::optional<compass_msg_CommandReply> reply;
+  ASSERT_TRUE(run_until(io, [&] {
+    for (auto& s : sub.replies.take()) if (s.info.valid_data && kHost == s.data.client_id) reply = s.data;
+    return reply.has_value();
+  }, 5s));
+  EXPECT_EQ(reply->result, compass_msg_ACK);
+  int last_set = -1, save = -1;
+  for (std::size_t i = 0; i < a.dev.received.size(); ++i) {
+    if (a.dev.received[i].type() == protocol::MessageType::kSetCalibration) last_set = static_cast<int>(i);
+    if (a.dev.received[i].type() == protocol::MessageType::kSaveParams) save = static_cast<int>(i);
+  }
+  ASSERT_GE(last_set, 0);
+  ASSERT_GT(save, last_set) << "SAVE_PARAMS must follow the stored model's SET_CALIBRATION";
+  EXPECT_EQ(a.dev.received[last_set].get<protocol::SetCalibration>()->model.calibration_id, 0x51u);
+  EXPECT_FLOAT_EQ(a.dev.received[last_set].get<protocol::SetCalibration>()->model.hard_iron_ut[0], 10.0f);
+  EXPECT_EQ(saves(a), 1);
+  daemon.stop();
 }

@@ -159,3 +159,40 @@ TEST(DeviceDefaults, DefaultsMustBeATable) {
   ASSERT_EQ(r.errors.size(), 1u) << all_errors(r);
   EXPECT_NE(r.errors[0].find("device_defaults: expected a table"), std::string::npos) << all_errors(r);
 }
+
+TEST(DeviceDefaults, InRunCalibrationDefaultReachesEveryDeviceThatLeavesItOut) {
+  const auto r = parse(R"([device_defaults]
+in_run_calibration = "device"
+[[device]]
+name = "a"
+port = "/dev/ttyUSB0"
+[[device]]
+name = "b"
+port = "/dev/ttyUSB1"
+in_run_calibration = "off"
+)");
+  ASSERT_TRUE(r.config) << all_errors(r);
+  EXPECT_EQ(r.config->devices[0].in_run_calibration, InRunCalibration::kDevice);
+  EXPECT_EQ(r.config->devices[1].in_run_calibration, InRunCalibration::kOff);
+  // A device that appears at run time (a simulated one) takes it too.
+  std::vector<std::string> errors;
+  const auto sim = appearing_device(*r.config, "sim0", "/tmp/sim0", "hostA", errors);
+  ASSERT_TRUE(sim) << (errors.empty() ? "" : errors[0]);
+  EXPECT_EQ(sim->in_run_calibration, InRunCalibration::kDevice);
+}
+
+TEST(DeviceDefaults, ABadInRunCalibrationDefaultIsReportedOnceAtItsLine) {
+  const auto r = parse(R"([device_defaults]
+in_run_calibration = "store"
+[[device]]
+name = "a"
+port = "/dev/ttyUSB0"
+[[device]]
+name = "b"
+port = "/dev/ttyUSB1"
+)");
+  EXPECT_FALSE(r.config);
+  ASSERT_EQ(r.errors.size(), 1u) << all_errors(r);
+  EXPECT_TRUE(has_error(r, "test.toml:2:22: device_defaults.in_run_calibration: \"store\" is not one of off, host, device"))
+      << all_errors(r);
+}
