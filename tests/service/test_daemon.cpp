@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <set>
@@ -20,6 +22,7 @@
 #include "fake_device.hpp"
 #include "pty_pair.hpp"
 #include "service/daemon.hpp"
+#include "service/simulation.hpp"
 
 using namespace compass::service;
 using compass::test::FakeDevice;
@@ -398,4 +401,80 @@ TEST_F(DaemonTest, InRunEstimatesReachTheDeviceUnstoredInDeviceMode) {
   EXPECT_FLOAT_EQ(a.dev.received[last_set].get<protocol::SetCalibration>()->model.hard_iron_ut[0], 10.0f);
   EXPECT_EQ(saves(a), 1);
   daemon.stop();
+}
+
+// The same push to the real firmware core (compass-sim on a pty): the device applies the estimate
+// and sends it back, reports it received and unsaved, and its parameter flash does not change; host
+// fusion keeps the stored model under its estimate.
+TEST_F(DaemonTest, ASimulatedCompassRunsAPushedEstimateWithoutStoringIt) {
+  namespace fusion = compass::fusion;
+  namespace fs = std::filesystem;
+  const std::string sim_path = COMPASS_BIN_DIR "/compass-sim";
+  if (!fs::exists(sim_path)) GTEST_SKIP() << sim_path << " not built";
+  const fs::path state_dir = fs::path(::testing::TempDir()) / ("in-run-sim-" + std::to_string(getpid()));
+  fs::remove_all(state_dir);
+  fs::create_directories(state_dir);
+  asio::io_context io;
+  Config cfg;
+  DaemonOptions opts;
+  opts.handle_signals = false;
+  opts.hostname = kHost;
+  Daemon daemon(io, cfg, opts);
+  ASSERT_TRUE(daemon.start());
+  SimulationSettings ss;
+  ss.sim_path = sim_path;
+  ss.devices = 1;
+  ss.extra_args = {"--seed", "5", "--profile", "static12", "--state-dir", state_dir.string()};
+  ss.hostname = kHost;
+  Simulation sim(io, ss, [&](const DeviceConfig& announced) {
+    DeviceConfig d = announced;
+    d.in_run_calibration = InRunCalibration::kDevice;
+    daemon.add_extra_device(d);
+  }, [](int) {});
+  std::string error;
+  ASSERT_TRUE(sim.start(error)) << error;
+  const std::string id = kHost + "/sim0";
+  Subscriber sub;
+  ASSERT_TRUE(run_until(io, [&] { return sub.streaming(id); }, 15s)) << daemon.status_text();
+  DevicePipeline* pipeline = daemon.device("sim0");
+  ASSERT_NE(pipeline, nullptr);
+  // The boot's CALIBRATION has come (the model host fusion starts from) and the flash is written.
+  const fs::path flash = state_dir / "sim0.flash";
+  ASSERT_TRUE(run_until(io, [&] { return pipeline->counters().published > 0 && fs::exists(flash); }, 5s));
+  run_until(io, [] { return false; }, 500ms);
+  auto read_all = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string flash_before = read_all(flash);
+  const fusion::CalibrationModel stored = pipeline->host_calibration();
+
+  auto fake = std::make_shared<fusion::InRunCalibrationStatus>();
+  fake->state = fusion::InRunCalibrationState::kConverged;
+  fake->generation = 1;
+  fake->estimate = stored;
+  fake->estimate.mag_hard_iron_ut = {stored.mag_hard_iron_ut[0] + 5.0, stored.mag_hard_iron_ut[1] - 4.0,
+                                     stored.mag_hard_iron_ut[2] + 2.0};
+  fake->estimate.coverage = 0.5;
+  pipeline->set_in_run_status_source([fake] { return *fake; });
+  // Applied: the device sends the model back and says it was received by SET_CALIBRATION.
+  ASSERT_TRUE(run_until(io, [&] {
+    sub.poll();
+    return std::fabs(pipeline->mapper().calibration().hard_iron_ut[0] - (stored.mag_hard_iron_ut[0] + 5.0)) < 1e-3 &&
+           sub.last_status[id].calibration_state == compass_msg_RECEIVED;
+  }, 5s)) << "calibration state " << sub.last_status[id].calibration_state;
+  EXPECT_EQ(pipeline->in_run_push_counters().sent, 1u);
+  EXPECT_EQ(pipeline->in_run_push_counters().acked, 1u);
+  EXPECT_NE(pipeline->mapper().calibration().calibration_id, stored.id);
+  // Host fusion still applies the stored model (plus its estimate): the echo did not replace it.
+  EXPECT_EQ(pipeline->host_calibration().id, stored.id);
+  EXPECT_DOUBLE_EQ(pipeline->host_calibration().mag_hard_iron_ut[0], stored.mag_hard_iron_ut[0]);
+  // Never stored: the state stays RECEIVED and the flash is byte for byte what it was.
+  run_until(io, [] { return false; }, 1500ms);
+  sub.poll();
+  EXPECT_EQ(sub.last_status[id].calibration_state, compass_msg_RECEIVED);
+  EXPECT_EQ(read_all(flash), flash_before);
+  daemon.stop();
+  sim.stop();
+  fs::remove_all(state_dir);
 }
