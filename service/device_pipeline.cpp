@@ -254,6 +254,16 @@ void DevicePipeline::check_in_run_calibration() {
   if (settings_.device.in_run_calibration != InRunCalibration::kDevice || !session_) return;
   if (st.state != fusion::InRunCalibrationState::kConverged || session_->state() != LinkState::kStreaming) return;
   if (device_collecting()) return;
+  // An estimate is a whole model (gyro and accelerometer terms included, taken from the stored
+  // one): without the device's own CALIBRATION host fusion's model is not the device's, and
+  // sending it would replace the device's other terms until it reboots.
+  if (!have_stored_calibration_) {
+    if (!unknown_model_logged_)
+      spdlog::warn("{}: in-run calibration estimate {} not sent: the device's calibration is not known yet (it "
+                   "sends it at boot and after each change)", settings_.device.name, st.generation);
+    unknown_model_logged_ = true;
+    return;
+  }
   std::string why_unfit;
   const auto model =
       in_run_push_.poll(st, stored_calibration_.calibration_id, std::chrono::steady_clock::now(), &why_unfit);

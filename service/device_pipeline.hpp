@@ -120,6 +120,7 @@ class DevicePipeline : public SessionSink {
   std::function<fusion::InRunCalibrationStatus()> in_run_source_;
   InRunCalibrationPush in_run_push_;
   bool in_run_failure_logged_ = false;  // the first refused push is a warning, later ones debug
+  bool unknown_model_logged_ = false;   // a push held back for want of the device's CALIBRATION
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);  // outlived by command callbacks
 };
 

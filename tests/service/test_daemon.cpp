@@ -315,13 +315,11 @@ TEST_F(DaemonTest, InRunEstimatesReachTheDeviceUnstoredInDeviceMode) {
   ASSERT_TRUE(run_until(io, [&] { return sub.streaming(kHost + "/a") && sub.streaming(kHost + "/b"); }, 5s));
   ASSERT_TRUE(run_until(io, [&] { return sub.requests.matched_readers() > 0 && sub.replies.matched_writers() > 0; }, 5s));
 
-  // The device's stored calibration, as it sends it after boot.
+  // The device's stored calibration, as it sends it after boot (below).
   protocol::Calibration stored{};
   stored.model.calibration_id = 0x51;
   stored.model.hard_iron_ut[0] = 10.0f;
   stored.model.coverage = 0.8f;
-  a.dev.send(protocol::make_message(stored));
-  ASSERT_TRUE(run_until(io, [&] { return daemon.device("a")->host_calibration().id == 0x51; }, 3s));
 
   auto shared = std::make_shared<fusion::InRunCalibrationStatus>();
   fusion::InRunCalibrationStatus& fake = *shared;
@@ -348,6 +346,11 @@ TEST_F(DaemonTest, InRunEstimatesReachTheDeviceUnstoredInDeviceMode) {
   fake.generation = 1;
   fake.estimate = fusion::from_protocol(stored.model);
   fake.estimate.mag_hard_iron_ut = {12.5, -3.0, 1.0};
+  // Not before the device has said which model it runs: an estimate carries its other terms too.
+  run_until(io, [] { return false; }, 1000ms);
+  EXPECT_TRUE(pushes(a).empty()) << "sent before the device's CALIBRATION";
+  a.dev.send(protocol::make_message(stored));
+  ASSERT_TRUE(run_until(io, [&] { return daemon.device("a")->host_calibration().id == 0x51; }, 3s));
   ASSERT_TRUE(run_until(io, [&] { return pushes(a).size() == 1; }, 3s));
   const protocol::CalibrationModel pushed = pushes(a)[0];
   EXPECT_FLOAT_EQ(pushed.hard_iron_ut[0], 12.5f);
