@@ -52,6 +52,8 @@ std::optional<protocol::CalibrationModel> InRunCalibrationPush::poll(const fusio
                                                                      std::uint32_t stored_id, Clock::time_point now,
                                                                      std::string* why_unfit) {
   if (status.state != fusion::InRunCalibrationState::kConverged || status.generation == 0) return std::nullopt;
+  // Generations only grow within one learning; fewer means host fusion started afresh.
+  if (status.generation < seen_generation_) sent_generation_ = 0;
   if (status.generation != seen_generation_) {
     ++counters_.estimates;
     if (seen_generation_ != 0 && sent_generation_ != seen_generation_) ++counters_.superseded;

@@ -94,6 +94,17 @@ TEST(InRunCalibration, AFailedPushIsRetriedAfterTheIntervalAndARestartSendsAgain
   EXPECT_TRUE(push.device_holds_estimate());
 }
 
+TEST(InRunCalibration, AGenerationCountingFromTheStartAgainIsANewLearning) {
+  InRunCalibrationPush push(60s);
+  const auto t0 = InRunCalibrationPush::Clock::time_point{} + 1000s;
+  ASSERT_TRUE(push.poll(converged(1, 3.0), 0x51, t0));
+  ASSERT_TRUE(push.poll(converged(2, 4.0), 0x51, t0 + 60s));
+  // Host fusion restarted on its own and converged again: its generation 1 is not the old one.
+  const auto fresh = push.poll(converged(1, 6.0), 0x51, t0 + 120s);
+  ASSERT_TRUE(fresh);
+  EXPECT_FLOAT_EQ(fresh->hard_iron_ut[0], 6.0f);
+}
+
 TEST(InRunCalibration, AnUnfitEstimateIsNeverSent) {
   InRunCalibrationPush push(60s);
   const auto t0 = InRunCalibrationPush::Clock::time_point{} + 1000s;
