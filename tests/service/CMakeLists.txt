@@ -16,4 +16,4 @@ compass_gtest(NAME test_nmea_output SOURCES test_nmea_output.cpp LIBS compass_da
 compass_gtest(NAME test_peer_limits SOURCES test_peer_limits.cpp LIBS compass_daemon LABELS unit)
 compass_gtest(NAME test_logging SOURCES test_logging.cpp LIBS compass_session LABELS unit)
 compass_gtest(NAME test_simulation SOURCES test_simulation.cpp LIBS compass_daemon LABELS unit)
-compass_gtest(NAME test_in_run_calibration SOURCES test_in_run_calibration.cpp LIBS compass_daemon LABELS unit)
+compass_gtest(NAME test_service_in_run_calibration SOURCES test_in_run_calibration.cpp LIBS compass_daemon LABELS unit)
