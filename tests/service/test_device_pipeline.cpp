@@ -38,6 +38,10 @@ PipelineSettings settings_with_declination(double declination_deg) {
   s.device.name = "sim0";
   s.device.device_id = device_id();
   s.device.port = "/dev/null";
+  // Like with like: host fusion applies the device's own calibration and nothing it learnt in the
+  // run (on this uncalibrated unit the in-run hard iron would make the host right where the device
+  // is not, which is a divergence, not a frame error).
+  s.device.in_run_calibration = InRunCalibration::kOff;
   s.location.kind = LocationKind::kDeclination;
   s.location.declination_deg = declination_deg;
   s.cross_check.threshold_deg = 5.0;
