@@ -32,7 +32,10 @@ TEST(CompassdFrame, WithALocationBothSourcesShareOneTrueNorthFrameAndDoNotDiverg
   const std::string host = "frame" + std::to_string(getpid());
   const std::string config = dir + "/compassd.toml";
   // Anchorage: WMM2025 declination about +14 degrees; the simulator's field is made there too.
-  std::ofstream(config) << "[location]\nlatitude_deg = 61.2\nlongitude_deg = -149.9\nheight_m = 40.0\n";
+  // Like with like: host fusion applies the device's calibration and nothing it learnt in the run,
+  // which on these uncalibrated units would make the host right where the device is not.
+  std::ofstream(config) << "[location]\nlatitude_deg = 61.2\nlongitude_deg = -149.9\nheight_m = 40.0\n"
+                        << "[device_defaults]\nin_run_calibration = \"off\"\n";
   ChildProcess daemon({kBin + "/compassd", "--simulate", "2", "--config", config, "--hostname", host,
                        "--sim-arg=--lat", "--sim-arg=61.2", "--sim-arg=--lon", "--sim-arg=-149.9", "--sim-arg=--seed",
                        "--sim-arg=7"},
