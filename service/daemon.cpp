@@ -614,9 +614,9 @@ void Daemon::store_after_putting_back(Device& dev, const protocol::CalibrationMo
       s->send_command(save, done);
       return;
     }
-    const std::string text = std::string("nothing stored: putting calibration back before storing failed (") +
+    const std::string text = std::string("nothing stored: the device did not take its own calibration back first (") +
                              outcome_text(r.outcome) + ")";
-    spdlog::warn("{}: {} {:08x}", device_id, text, id);
+    spdlog::warn("{}: CALIBRATION_STORE #{}: {}; calibration {:08x}", device_id, req.request_id, text, id);
     const compass_msg_CommandResult result = r.outcome == CommandOutcome::kNack      ? compass_msg_NACK
                                              : r.outcome == CommandOutcome::kTimeout ? compass_msg_TIMEOUT
                                                                                      : compass_msg_LINK_DOWN;

@@ -403,6 +403,20 @@ TEST_F(DaemonTest, InRunEstimatesReachTheDeviceUnstoredInDeviceMode) {
   EXPECT_EQ(a.dev.received[last_set].get<protocol::SetCalibration>()->model.calibration_id, 0x51u);
   EXPECT_FLOAT_EQ(a.dev.received[last_set].get<protocol::SetCalibration>()->model.hard_iron_ut[0], 10.0f);
   EXPECT_EQ(saves(a), 1);
+
+  // The device refuses to take its model back: nothing is stored, and the requester hears why.
+  a.dev.nack_types.insert(protocol::MessageType::kSetCalibration);
+  r.request_id = 22;
+  ASSERT_EQ(sub.requests.write(r), DDS_RETCODE_OK);
+  reply.reset();
+  ASSERT_TRUE(run_until(io, [&] {
+    for (auto& s : sub.replies.take())
+      if (s.info.valid_data && kHost == s.data.client_id && s.data.request_id == 22) reply = s.data;
+    return reply.has_value();
+  }, 5s));
+  EXPECT_EQ(reply->result, compass_msg_NACK);
+  EXPECT_NE(std::string(reply->message).find("nothing stored"), std::string::npos) << reply->message;
+  EXPECT_EQ(saves(a), 1) << "SAVE_PARAMS sent although the model could not be put back";
   daemon.stop();
 }
 
