@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <set>
@@ -15,6 +17,7 @@
 #include "bridge/command_mapping.hpp"
 #include "bridge/dds/reader.hpp"
 #include "bridge/dds/writer.hpp"
+#include "bridge/fusion/calibration_wire.hpp"
 #include "bridge/qos_profiles.hpp"
 #include "fake_device.hpp"
 #include "pty_pair.hpp"
@@ -22,6 +25,7 @@
 #include "../bridge/loopback_env.hpp"
 #include "../integration/subscriber.hpp"
 #include "service/daemon.hpp"
+#include "service/simulation.hpp"
 
 using namespace compass::service;
 using compass::test::PtyDevice;
@@ -227,4 +231,209 @@ TEST_F(DaemonTest, CommandsDisabledByDefaultAndDuplicateIdsReportedUntilTheOther
   EXPECT_TRUE(run_until(io, [&] { return !d1.device("a")->duplicate(); }, 8s));
   EXPECT_FALSE(d1.device("a")->build_status().duplicate_device_id);
   d1.stop();
+}
+
+// in_run_calibration = "device": each newly converged estimate of host fusion reaches the device as
+// SET_CALIBRATION (never SAVE_PARAMS), at most once per interval; the device's echo of it does not
+// become host fusion's stored model; a CALIBRATION_STORE puts the stored model back before it stores.
+// The estimates come from a status source the test sets, so the daemon's own path is what runs.
+TEST_F(DaemonTest, InRunEstimatesReachTheDeviceUnstoredInDeviceMode) {
+  namespace protocol = compass::protocol;
+  namespace fusion = compass::fusion;
+  asio::io_context io;
+  Sim a(io), b(io);
+  a.dev.stream(10ms);
+  b.dev.stream(10ms);
+  Config cfg;
+  cfg.devices = {device("a", a.pty.slave_path()), device("b", b.pty.slave_path())};
+  cfg.devices[0].in_run_calibration = InRunCalibration::kDevice;  // b stays at the default, host
+  cfg.commands_enabled = true;
+  DaemonOptions opts;
+  opts.handle_signals = false;
+  opts.hostname = kHost;
+  Daemon daemon(io, cfg, opts);
+  ASSERT_TRUE(daemon.start());
+  Subscriber sub;
+  ASSERT_TRUE(run_until(io, [&] { return sub.streaming(kHost + "/a") && sub.streaming(kHost + "/b"); }, 5s));
+  ASSERT_TRUE(run_until(io, [&] { return sub.requests.matched_readers() > 0 && sub.replies.matched_writers() > 0; }, 5s));
+
+  // The device's stored calibration, as it sends it after boot (below).
+  protocol::Calibration stored{};
+  stored.model.calibration_id = 0x51;
+  stored.model.hard_iron_ut[0] = 10.0f;
+  stored.model.coverage = 0.8f;
+
+  auto shared = std::make_shared<fusion::InRunCalibrationStatus>();
+  fusion::InRunCalibrationStatus& fake = *shared;
+  fake.state = fusion::InRunCalibrationState::kConverging;
+  for (const char* name : {"a", "b"}) daemon.device(name)->set_in_run_status_source([shared] { return *shared; });
+  ASSERT_TRUE(run_until(io, [&] {
+    sub.poll();
+    return sub.last_status[kHost + "/a"].in_run_calibration == compass_msg_IN_RUN_CONVERGING;
+  }, 3s));
+  auto pushes = [&](const Sim& s) {
+    std::vector<protocol::CalibrationModel> out;
+    for (const auto& m : s.dev.received)
+      if (const auto* c = m.get<protocol::SetCalibration>()) out.push_back(c->model);
+    return out;
+  };
+  auto saves = [&](const Sim& s) {
+    int n = 0;
+    for (const auto& m : s.dev.received) n += m.type() == protocol::MessageType::kSaveParams;
+    return n;
+  };
+  EXPECT_TRUE(pushes(a).empty()) << "nothing converged yet";
+
+  fake.state = fusion::InRunCalibrationState::kConverged;
+  fake.generation = 1;
+  fake.estimate = fusion::from_protocol(stored.model);
+  fake.estimate.mag_hard_iron_ut = {12.5, -3.0, 1.0};
+  // Not before the device has said which model it runs: an estimate carries its other terms too.
+  run_until(io, [] { return false; }, 1000ms);
+  EXPECT_TRUE(pushes(a).empty()) << "sent before the device's CALIBRATION";
+  a.dev.send(protocol::make_message(stored));
+  ASSERT_TRUE(run_until(io, [&] { return daemon.device("a")->host_calibration().id == 0x51; }, 3s));
+  ASSERT_TRUE(run_until(io, [&] { return pushes(a).size() == 1; }, 3s));
+  const protocol::CalibrationModel pushed = pushes(a)[0];
+  EXPECT_FLOAT_EQ(pushed.hard_iron_ut[0], 12.5f);
+  EXPECT_FLOAT_EQ(pushed.hard_iron_ut[1], -3.0f);
+  EXPECT_NE(pushed.calibration_id, 0x51u) << "the estimate must not pose as the stored model";
+  ASSERT_TRUE(run_until(io, [&] { return daemon.device("a")->in_run_push_counters().acked == 1; }, 3s));
+  ASSERT_TRUE(run_until(io, [&] {
+    sub.poll();
+    return sub.last_status[kHost + "/a"].in_run_calibration == compass_msg_IN_RUN_CONVERGED;
+  }, 3s));
+
+  // A newer estimate within the interval waits; the host-mode device is never sent one.
+  fake.generation = 2;
+  fake.estimate.mag_hard_iron_ut = {13.0, -3.0, 1.0};
+  run_until(io, [] { return false; }, 1500ms);
+  EXPECT_EQ(pushes(a).size(), 1u);
+  EXPECT_TRUE(pushes(b).empty());
+  EXPECT_EQ(daemon.device("a")->in_run_push_counters().sent, 1u);
+
+  // The device sends the estimate back (as the firmware does after SET_CALIBRATION): host fusion
+  // keeps the stored model under its estimate instead of applying the estimate twice.
+  protocol::Calibration echo{};
+  echo.model = pushed;
+  a.dev.send(protocol::make_message(echo));
+  run_until(io, [] { return false; }, 300ms);
+  EXPECT_EQ(daemon.device("a")->host_calibration().id, 0x51u);
+  EXPECT_DOUBLE_EQ(daemon.device("a")->host_calibration().mag_hard_iron_ut[0], 10.0);
+
+  // CALIBRATION_STORE now: the stored model goes back first, then SAVE_PARAMS.
+  EXPECT_EQ(saves(a), 0);
+  compass_msg_CommandRequest r{};
+  std::snprintf(r.device_id, sizeof r.device_id, "%s", (kHost + "/a").c_str());
+  std::snprintf(r.client_id, sizeof r.client_id, "%s", kHost.c_str());
+  r.request_id = 21;
+  r.kind = compass_msg_CALIBRATION_STORE;
+  ASSERT_EQ(sub.requests.write(r), DDS_RETCODE_OK);
+  std::optional<compass_msg_CommandReply> reply;
+  ASSERT_TRUE(run_until(io, [&] {
+    for (auto& s : sub.replies.take()) if (s.info.valid_data && kHost == s.data.client_id) reply = s.data;
+    return reply.has_value();
+  }, 5s));
+  EXPECT_EQ(reply->result, compass_msg_ACK);
+  int last_set = -1, save = -1;
+  for (std::size_t i = 0; i < a.dev.received.size(); ++i) {
+    if (a.dev.received[i].type() == protocol::MessageType::kSetCalibration) last_set = static_cast<int>(i);
+    if (a.dev.received[i].type() == protocol::MessageType::kSaveParams) save = static_cast<int>(i);
+  }
+  ASSERT_GE(last_set, 0);
+  ASSERT_GT(save, last_set) << "SAVE_PARAMS must follow the stored model's SET_CALIBRATION";
+  EXPECT_EQ(a.dev.received[last_set].get<protocol::SetCalibration>()->model.calibration_id, 0x51u);
+  EXPECT_FLOAT_EQ(a.dev.received[last_set].get<protocol::SetCalibration>()->model.hard_iron_ut[0], 10.0f);
+  EXPECT_EQ(saves(a), 1);
+
+  // The device refuses to take its model back: nothing is stored, and the requester hears why.
+  a.dev.nack_types.insert(protocol::MessageType::kSetCalibration);
+  r.request_id = 22;
+  ASSERT_EQ(sub.requests.write(r), DDS_RETCODE_OK);
+  reply.reset();
+  ASSERT_TRUE(run_until(io, [&] {
+    for (auto& s : sub.replies.take())
+      if (s.info.valid_data && kHost == s.data.client_id && s.data.request_id == 22) reply = s.data;
+    return reply.has_value();
+  }, 5s));
+  EXPECT_EQ(reply->result, compass_msg_NACK);
+  EXPECT_NE(std::string(reply->message).find("nothing stored"), std::string::npos) << reply->message;
+  EXPECT_EQ(saves(a), 1) << "SAVE_PARAMS sent although the model could not be put back";
+  daemon.stop();
+}
+
+// The same push to the real firmware core (compass-sim on a pty): the device applies the estimate
+// and sends it back, reports it received and unsaved, and its parameter flash does not change; host
+// fusion keeps the stored model under its estimate.
+TEST_F(DaemonTest, ASimulatedCompassRunsAPushedEstimateWithoutStoringIt) {
+  namespace fusion = compass::fusion;
+  namespace fs = std::filesystem;
+  const std::string sim_path = COMPASS_BIN_DIR "/compass-sim";
+  if (!fs::exists(sim_path)) GTEST_SKIP() << sim_path << " not built";
+  const fs::path state_dir = fs::path(::testing::TempDir()) / ("in-run-sim-" + std::to_string(getpid()));
+  fs::remove_all(state_dir);
+  fs::create_directories(state_dir);
+  asio::io_context io;
+  Config cfg;
+  DaemonOptions opts;
+  opts.handle_signals = false;
+  opts.hostname = kHost;
+  Daemon daemon(io, cfg, opts);
+  ASSERT_TRUE(daemon.start());
+  SimulationSettings ss;
+  ss.sim_path = sim_path;
+  ss.devices = 1;
+  ss.extra_args = {"--seed", "5", "--profile", "static12", "--state-dir", state_dir.string()};
+  ss.hostname = kHost;
+  Simulation sim(io, ss, [&](const DeviceConfig& announced) {
+    DeviceConfig d = announced;
+    d.in_run_calibration = InRunCalibration::kDevice;
+    daemon.add_extra_device(d);
+  }, [](int) {});
+  std::string error;
+  ASSERT_TRUE(sim.start(error)) << error;
+  const std::string id = kHost + "/sim0";
+  Subscriber sub;
+  ASSERT_TRUE(run_until(io, [&] { return sub.streaming(id); }, 15s)) << daemon.status_text();
+  DevicePipeline* pipeline = daemon.device("sim0");
+  ASSERT_NE(pipeline, nullptr);
+  // The boot's CALIBRATION has come (the model host fusion starts from) and the flash is written.
+  const fs::path flash = state_dir / "sim0.flash";
+  ASSERT_TRUE(run_until(io, [&] { return pipeline->counters().published > 0 && fs::exists(flash); }, 5s));
+  run_until(io, [] { return false; }, 500ms);
+  auto read_all = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string flash_before = read_all(flash);
+  const fusion::CalibrationModel stored = pipeline->host_calibration();
+
+  auto fake = std::make_shared<fusion::InRunCalibrationStatus>();
+  fake->state = fusion::InRunCalibrationState::kConverged;
+  fake->generation = 1;
+  fake->estimate = stored;
+  fake->estimate.mag_hard_iron_ut = {stored.mag_hard_iron_ut[0] + 5.0, stored.mag_hard_iron_ut[1] - 4.0,
+                                     stored.mag_hard_iron_ut[2] + 2.0};
+  fake->estimate.coverage = 0.5;
+  pipeline->set_in_run_status_source([fake] { return *fake; });
+  // Applied: the device sends the model back and says it was received by SET_CALIBRATION.
+  ASSERT_TRUE(run_until(io, [&] {
+    sub.poll();
+    return std::fabs(pipeline->mapper().calibration().hard_iron_ut[0] - (stored.mag_hard_iron_ut[0] + 5.0)) < 1e-3 &&
+           sub.last_status[id].calibration_state == compass_msg_RECEIVED;
+  }, 5s)) << "calibration state " << sub.last_status[id].calibration_state;
+  EXPECT_EQ(pipeline->in_run_push_counters().sent, 1u);
+  EXPECT_EQ(pipeline->in_run_push_counters().acked, 1u);
+  EXPECT_NE(pipeline->mapper().calibration().calibration_id, stored.id);
+  // Host fusion still applies the stored model (plus its estimate): the echo did not replace it.
+  EXPECT_EQ(pipeline->host_calibration().id, stored.id);
+  EXPECT_DOUBLE_EQ(pipeline->host_calibration().mag_hard_iron_ut[0], stored.mag_hard_iron_ut[0]);
+  // Never stored: the state stays RECEIVED and the flash is byte for byte what it was.
+  run_until(io, [] { return false; }, 1500ms);
+  sub.poll();
+  EXPECT_EQ(sub.last_status[id].calibration_state, compass_msg_RECEIVED);
+  EXPECT_EQ(read_all(flash), flash_before);
+  daemon.stop();
+  sim.stop();
+  fs::remove_all(state_dir);
 }
