@@ -130,6 +130,8 @@ HostFusion::HostFusion(const HostFusionSettings& settings) : impl_(std::make_uni
   if (settings.estimator == HostEstimator::kThesis) impl_->estimator = &impl_->thesis;
   impl_->settings.ahrs = settings.ahrs;
   impl_->ahrs = core::ahrs::Ahrs<double>(settings.ahrs);
+  impl_->settings.in_run = settings.in_run;
+  impl_->in_run = InRunCalibration(settings.in_run);
   if (!set_calibration(settings.calibration).empty()) impl_->settings.calibration = CalibrationModel{};
   impl_->refresh_declination();
   impl_->restart_in_run();

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "bridge/fusion/calibration_model.hpp"
+#include "bridge/fusion/in_run_calibration_settings.hpp"
 #include "core/ahrs/ahrs_settings.hpp"
 #include "core/math/euler.hpp"
 
@@ -64,6 +65,7 @@ struct HostFusionSettings {
   HostEstimator estimator{HostEstimator::kAhrs};
   InRunCalibrationMode in_run_calibration{InRunCalibrationMode::kHost};
   core::ahrs::AhrsSettings ahrs{};  // the estimator's parameters (defaults: the project's compass)
+  InRunCalibrationSettings in_run{};  // the in-run calibration's parameters
 };
 
 // Host-side reasons, separate from the estimator's own flag bits (compass::core::EstimatorFlag).

@@ -22,33 +22,9 @@
 
 #include "bridge/fusion/calibration_model.hpp"
 #include "bridge/fusion/host_fusion.hpp"
+#include "bridge/fusion/in_run_calibration_settings.hpp"
 
 namespace compass::fusion {
-
-struct InRunCalibrationSettings {
-  double sample_spacing_deg{4.0};     // rotation between two history samples
-  double history_s{90.0};             // longest history kept (s)
-  std::size_t history_samples{240};   // most history samples kept
-  std::size_t min_samples{40};        // history needed before a fit counts
-  std::size_t min_samples_change{80}; // the same for a change of iron on a stored calibration (learnt
-                                      // in haste it costs more than holding the heading longer)
-  double consistency_tau_s{1.5};      // window of the world-frame spread
-  double spread_threshold{0.1};       // spread / |B| that counts as inconsistent
-  double change_time_s{2.0};          // inconsistent this long: the iron changed, history restarts
-  double max_hold_s{60.0};            // longest heading hold after a change (gyro drift grows)
-  double converged_sigma{0.01};       // hard-iron 1-sigma (horizontal) / |B| needed to converge
-  double residual_limit_ut{1.0};      // RMS misfit a fit may have: the bar a stored fit must pass
-                                      // (MagFitSettings::max_residual_ut)
-  double prior_sigma_uncalibrated{0.5};  // prior 1-sigma of h / |B| without a stored calibration
-  double prior_sigma_calibrated{0.05};   // the same on top of a stored calibration
-  // A new estimate must explain the field clearly better than the one in use: its misfit at most
-  // this fraction of the one in use (else the iron did not change, the field is merely noisy).
-  double improvement_ratio{1.0};
-  double update_threshold{0.02};      // |h_fit - h_used| / |B| that makes a new estimate
-  // On top of a stored calibration only iron it clearly misses is learned (a magnet that came
-  // with the compass): smaller offsets are the stored fit's own residual.
-  double update_threshold_calibrated{0.1};
-};
 
 // What the fusion needs to know about the learned correction, per field sample.
 struct InRunCalibrationOutput {

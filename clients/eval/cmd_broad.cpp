@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "broad_trial.hpp"
+#include "in_run_parameters.hpp"
 #include "command_registry.hpp"
 #include "core/ahrs/ahrs.hpp"
 #include "core/thesis/thesis_estimator.hpp"
@@ -19,9 +20,9 @@
 namespace compass::eval {
 namespace {
 
-TrialScore score_with(std::string_view estimator, const BroadTrial& trial) {
+TrialScore score_with(std::string_view estimator, const BroadTrial& trial, const fusion::InRunCalibrationSettings& in_run) {
   using namespace compass::core;
-  if (estimator == "host") return run_host_trial(trial);
+  if (estimator == "host") return run_host_trial(trial, in_run);
   if (estimator == "device") {
     ahrs::Ahrs<float> e(broad_ahrs_settings());
     return run_trial(e, trial);
@@ -46,6 +47,7 @@ nlohmann::json to_json(const std::string& trial, std::string_view estimator, con
 struct BroadOptions {
   std::string estimator{"host"};
   std::vector<std::string> files;
+  std::vector<std::string> in_run;  // NAME=VALUE
 };
 
 int run_broad(const BroadOptions& o) {
@@ -55,6 +57,14 @@ int run_broad(const BroadOptions& o) {
     std::fprintf(stderr, "compass-eval broad: unknown estimator '%s' (host|device|thesis|thesis_static)\n",
                  estimator.c_str());
     return 2;
+  }
+  fusion::InRunCalibrationSettings in_run;
+  for (const std::string& p : o.in_run) {
+    std::string why;
+    if (!set_in_run_parameter(p, in_run, &why)) {
+      std::fprintf(stderr, "compass-eval broad: %s\n", why.c_str());
+      return 2;
+    }
   }
   if (files.empty()) {
     std::fprintf(stderr, "compass-eval broad: no trial files given\n");
@@ -71,7 +81,7 @@ int run_broad(const BroadOptions& o) {
       status = 1;
       continue;
     }
-    const TrialScore s = score_with(estimator, trial);
+    const TrialScore s = score_with(estimator, trial, in_run);
     std::printf("%s\n", to_json(trial.name, estimator, s).dump().c_str());
     std::fflush(stdout);
     sum.samples += s.samples;
@@ -104,6 +114,7 @@ std::function<int()> setup_broad(CLI::App& app) {
                  "host: the host fusion as compassd runs it (AHRS in double, in-run calibration); device: the same in float (as on the MCU); thesis: the thesis's gyro "
                  "integration from its static solution; thesis_static: its rotation-matrix solution alone")
       ->capture_default_str();
+  app.add_option("--in-run", o->in_run, std::string("host: ") + kInRunParameterHelp);
   return [o] { return run_broad(*o); };
 }
 

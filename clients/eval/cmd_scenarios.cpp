@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command_registry.hpp"
+#include "in_run_parameters.hpp"
 #include "scenario_run.hpp"
 
 namespace compass::eval {
@@ -29,6 +30,7 @@ struct ScenariosOptions {
   unsigned seeds{1};
   std::string trace_dir;
   std::string in_run{"host"};
+  std::vector<std::string> in_run_parameters;  // NAME=VALUE
   std::vector<std::string> scenarios;
   std::vector<std::string> estimators;
 };
@@ -47,7 +49,8 @@ struct Row {
 class ReferenceRuns {
  public:
   using Key = std::tuple<int, std::uint64_t, double, int>;
-  explicit ReferenceRuns(fusion::InRunCalibrationMode in_run) : in_run_(in_run) {}
+  ReferenceRuns(fusion::InRunCalibrationMode in_run, const fusion::InRunCalibrationSettings& settings)
+      : in_run_(in_run), settings_(settings) {}
   const std::vector<ScenarioTrace>* get(const sim::Scenario& s, std::uint64_t seed,
                                         const std::vector<fusion::HostEstimator>& estimators, std::string& error) {
     const Key key = key_of(s, seed);
@@ -58,6 +61,7 @@ class ReferenceRuns {
     o.seed = seed;
     o.with_scene = false;
     o.in_run_calibration = in_run_;
+    o.in_run_settings = settings_;
     if (!run_scenario(s, o, estimators, traces, error)) return nullptr;
     return &runs_.emplace(key, std::move(traces)).first->second;
   }
@@ -71,6 +75,7 @@ class ReferenceRuns {
     return {int(s.profile), seed, s.duration_s, int(s.calibration)};
   }
   fusion::InRunCalibrationMode in_run_;
+  fusion::InRunCalibrationSettings settings_;
   std::map<Key, std::vector<ScenarioTrace>> runs_;
 };
 
@@ -245,9 +250,17 @@ int run_scenarios(const ScenariosOptions& o) {
   std::vector<fusion::HostEstimator> estimators;
   fusion::InRunCalibrationMode in_run{};
   if (!parse_choices(o, chosen, estimators, in_run)) return 2;
+  fusion::InRunCalibrationSettings in_run_settings;
+  for (const std::string& p : o.in_run_parameters) {
+    std::string why;
+    if (!set_in_run_parameter(p, in_run_settings, &why)) {
+      std::fprintf(stderr, "compass-eval scenarios: %s\n", why.c_str());
+      return 2;
+    }
+  }
 
   if (!o.json) print_table_header();
-  ReferenceRuns references(in_run);
+  ReferenceRuns references(in_run, in_run_settings);
   std::vector<std::vector<Row>> rows(estimators.size());
   int status = 0;
   std::vector<std::pair<const sim::Scenario*, std::uint64_t>> runs;
@@ -259,6 +272,7 @@ int run_scenarios(const ScenariosOptions& o) {
     ScenarioRunOptions ro;
     ro.seed = seed;
     ro.in_run_calibration = in_run;
+    ro.in_run_settings = in_run_settings;
     if (!run_scenario(*s, ro, estimators, traces, error)) {
       std::fprintf(stderr, "compass-eval scenarios: %s\n", error.c_str());
       status = 1;
@@ -316,6 +330,7 @@ std::function<int()> setup_scenarios(CLI::App& app) {
                  "off | host: whether the fusion learns hard and soft iron in the run (as compassd's per-device "
                  "setting; default host, compassd's default)")
       ->capture_default_str();
+  app.add_option("--in-run", o->in_run_parameters, std::string("host: ") + kInRunParameterHelp);
   app.add_flag("--list", o->list, "print the scenarios' names and descriptions, run nothing");
   return [o] { return run_scenarios(*o); };
 }

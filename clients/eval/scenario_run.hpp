@@ -32,6 +32,7 @@ struct ScenarioRunOptions {
   std::uint64_t seed{0};   // 0: the scenario's own
   bool with_scene{true};   // false: the same run (unit, motion, noise) without its magnets and iron
   fusion::InRunCalibrationMode in_run_calibration{fusion::HostFusionSettings{}.in_run_calibration};  // compassd's default
+  fusion::InRunCalibrationSettings in_run_settings{};  // the frozen parameters unless a study sets them
 };
 
 // Runs `s` once and feeds every estimator of `estimators` (one trace each, in that order). The

@@ -1,0 +1,50 @@
+#include "in_run_parameters.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <iterator>
+
+namespace compass::eval {
+namespace {
+
+// The in-run calibration's parameters --in-run may set, for studies such as leave-one-out (the
+// defaults are the frozen ones).
+struct InRunParameter {
+  const char* name;
+  double fusion::InRunCalibrationSettings::*value;
+};
+constexpr InRunParameter kInRunParameters[] = {
+    {"spread_threshold", &fusion::InRunCalibrationSettings::spread_threshold},
+    {"change_time_s", &fusion::InRunCalibrationSettings::change_time_s},
+    {"max_hold_s", &fusion::InRunCalibrationSettings::max_hold_s},
+    {"converged_sigma", &fusion::InRunCalibrationSettings::converged_sigma},
+    {"residual_limit_ut", &fusion::InRunCalibrationSettings::residual_limit_ut},
+    {"update_threshold", &fusion::InRunCalibrationSettings::update_threshold},
+    {"update_threshold_calibrated", &fusion::InRunCalibrationSettings::update_threshold_calibrated},
+};
+
+}  // namespace
+
+// NAME=VALUE into `settings`; false with *why set when the name or the value is not one.
+bool set_in_run_parameter(const std::string& text, fusion::InRunCalibrationSettings& settings, std::string* why) {
+  const auto eq = text.find('=');
+  const std::string name = text.substr(0, eq);
+  for (const InRunParameter& p : kInRunParameters) {
+    if (name != p.name) continue;
+    char* end = nullptr;
+    const std::string value = eq == std::string::npos ? "" : text.substr(eq + 1);
+    const double v = std::strtod(value.c_str(), &end);
+    if (value.empty() || *end != '\0' || !std::isfinite(v) || v < 0) {
+      *why = "--in-run " + text + ": the value must be a number >= 0";
+      return false;
+    }
+    settings.*p.value = v;
+    return true;
+  }
+  *why = "--in-run " + text + ": unknown parameter '" + name + "' (";
+  for (const InRunParameter& p : kInRunParameters) *why += std::string(p.name) + (&p == std::end(kInRunParameters) - 1 ? ")" : ", ");
+  return false;
+}
+
+
+}  // namespace compass::eval
