@@ -241,7 +241,7 @@ TEST_F(DaemonTest, InRunEstimatesReachTheDeviceUnstoredInDeviceMode) {
   namespace protocol = compass::protocol;
   namespace fusion = compass::fusion;
   asio::io_context io;
-  Sim a(io), b(io);
+  PtyDevice a(io), b(io);
   a.dev.stream(10ms);
   b.dev.stream(10ms);
   Config cfg;
@@ -269,15 +269,15 @@ TEST_F(DaemonTest, InRunEstimatesReachTheDeviceUnstoredInDeviceMode) {
   for (const char* name : {"a", "b"}) daemon.device(name)->set_in_run_status_source([shared] { return *shared; });
   ASSERT_TRUE(run_until(io, [&] {
     sub.poll();
-    return sub.last_status[kHost + "/a"].in_run_calibration == compass_msg_IN_RUN_CONVERGING;
+    return sub.status[kHost + "/a"].in_run_calibration == compass_msg_IN_RUN_CONVERGING;
   }, 3s));
-  auto pushes = [&](const Sim& s) {
+  auto pushes = [&](const PtyDevice& s) {
     std::vector<protocol::CalibrationModel> out;
     for (const auto& m : s.dev.received)
       if (const auto* c = m.get<protocol::SetCalibration>()) out.push_back(c->model);
     return out;
   };
-  auto saves = [&](const Sim& s) {
+  auto saves = [&](const PtyDevice& s) {
     int n = 0;
     for (const auto& m : s.dev.received) n += m.type() == protocol::MessageType::kSaveParams;
     return n;
@@ -301,7 +301,7 @@ TEST_F(DaemonTest, InRunEstimatesReachTheDeviceUnstoredInDeviceMode) {
   ASSERT_TRUE(run_until(io, [&] { return daemon.device("a")->in_run_push_counters().acked == 1; }, 3s));
   ASSERT_TRUE(run_until(io, [&] {
     sub.poll();
-    return sub.last_status[kHost + "/a"].in_run_calibration == compass_msg_IN_RUN_CONVERGED;
+    return sub.status[kHost + "/a"].in_run_calibration == compass_msg_IN_RUN_CONVERGED;
   }, 3s));
 
   // A newer estimate within the interval waits; the host-mode device is never sent one.
@@ -420,8 +420,8 @@ TEST_F(DaemonTest, ASimulatedCompassRunsAPushedEstimateWithoutStoringIt) {
   ASSERT_TRUE(run_until(io, [&] {
     sub.poll();
     return std::fabs(pipeline->mapper().calibration().hard_iron_ut[0] - (stored.mag_hard_iron_ut[0] + 5.0)) < 1e-3 &&
-           sub.last_status[id].calibration_state == compass_msg_RECEIVED;
-  }, 5s)) << "calibration state " << sub.last_status[id].calibration_state;
+           sub.status[id].calibration_state == compass_msg_RECEIVED;
+  }, 5s)) << "calibration state " << sub.status[id].calibration_state;
   EXPECT_EQ(pipeline->in_run_push_counters().sent, 1u);
   EXPECT_EQ(pipeline->in_run_push_counters().acked, 1u);
   EXPECT_NE(pipeline->mapper().calibration().calibration_id, stored.id);
@@ -431,7 +431,7 @@ TEST_F(DaemonTest, ASimulatedCompassRunsAPushedEstimateWithoutStoringIt) {
   // Never stored: the state stays RECEIVED and the flash is byte for byte what it was.
   run_until(io, [] { return false; }, 1500ms);
   sub.poll();
-  EXPECT_EQ(sub.last_status[id].calibration_state, compass_msg_RECEIVED);
+  EXPECT_EQ(sub.status[id].calibration_state, compass_msg_RECEIVED);
   EXPECT_EQ(read_all(flash), flash_before);
   daemon.stop();
   sim.stop();
