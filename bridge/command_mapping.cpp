@@ -1,6 +1,8 @@
 #include "bridge/command_mapping.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "bridge/calibration_fields.hpp"
 #include "bridge/rate_units.hpp"
@@ -36,13 +38,21 @@ bool near_identity(const double (&m)[9], double tolerance) {
 
 }  // namespace
 
+std::int32_t command_kind(const compass_msg_CommandRequest& request) {
+  std::int32_t kind = 0;
+  static_assert(sizeof kind == sizeof request.kind);
+  std::memcpy(&kind, &request.kind, sizeof kind);
+  return kind;
+}
+
 std::optional<protocol::Message> command_message(const compass_msg_CommandRequest& req, std::uint64_t host_time_us,
                                                  std::string* why) {
   auto fail = [why](std::string reason) -> std::optional<protocol::Message> {
     if (why) *why = std::move(reason);
     return std::nullopt;
   };
-  switch (req.kind) {
+  const std::int32_t kind = command_kind(req);  // an unknown kind is refused below
+  switch (kind) {
     case compass_msg_GET_INFO: return protocol::make_message(protocol::GetInfo{});
     case compass_msg_SET_RATES: {
       protocol::SetRates sr{};
@@ -82,7 +92,7 @@ std::optional<protocol::Message> command_message(const compass_msg_CommandReques
       return protocol::make_message(ts);
     }
   }
-  return fail("unknown command kind " + std::to_string(static_cast<int>(req.kind)));
+  return fail("unknown command kind " + std::to_string(kind));
 }
 
 std::optional<protocol::CalibrationModel> calibration_from_request(const compass_msg_CommandRequest& r,

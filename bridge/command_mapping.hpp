@@ -15,6 +15,10 @@
 
 namespace compass::bridge {
 
+// The request's kind as the integer a peer sent: any 32-bit value may arrive in the enum's place,
+// and loading one the enum cannot hold is undefined.
+std::int32_t command_kind(const compass_msg_CommandRequest& request);
+
 // The protocol message of a request; nullopt with *why set ("estimator_id must be ...") when the
 // request cannot become one. host_time_us: what a TIME_SYNC carries (CLOCK_REALTIME µs now).
 std::optional<protocol::Message> command_message(const compass_msg_CommandRequest& request,

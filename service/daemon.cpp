@@ -407,7 +407,7 @@ void Daemon::answer(const compass_msg_CommandRequest& request, const std::string
   std::memcpy(reply.client_id, request.client_id, sizeof reply.client_id);
   reply.client_id[sizeof reply.client_id - 1] = '\0';
   reply.request_id = request.request_id;
-  reply.kind = request.kind;
+  std::memcpy(&reply.kind, &request.kind, sizeof reply.kind);  // echoed as sent, known or not
   reply.result = result;
   reply.device_code = device_code;
   copy_string(reply.message, message);
@@ -523,7 +523,7 @@ void Daemon::handle_command(const compass_msg_CommandRequest& req, dds_instance_
     }
     // Policy first (rates that would silence the device), then the mapping's own checks.
     std::string invalid;
-    if (req.kind == compass_msg_SET_RATES)
+    if (bridge::command_kind(req) == compass_msg_SET_RATES)
       invalid = rates_refusal(req.imu_rate_hz, req.mag_rate_hz, req.attitude_rate_hz, req.environment_rate_hz,
                               req.status_rate_hz);
     std::string why;
