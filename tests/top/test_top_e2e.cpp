@@ -308,12 +308,15 @@ TEST_F(TopE2E, FullScreenUnderTmux) {
   EXPECT_EQ(lines[3].rfind(" " + id(1) + " STREAMING", 0), 0u) << screen;
   for (const auto& l : lines) EXPECT_LE(l.size(), 80u) << l;
 
-  // Colour: the link state of the unselected row in green.
-  const auto coloured = lines_of(tmux.capture("top", true));
-  const int row1 = line_with(coloured, id(1));
-  ASSERT_GE(row1, 0);
-  EXPECT_NE(coloured[static_cast<size_t>(row1)].find("\x1b[32mSTREAMING"), std::string::npos)
-      << coloured[static_cast<size_t>(row1)];
+  // Colour: the link state of the unselected row in green. Polled: on a loaded machine (sanitizer
+  // builds under ctest -j2) the telemetry may pause past compass-top's 2 s "stopped" mark, which
+  // shows the same cell in yellow until samples arrive again.
+  std::string coloured_screen;
+  const bool green = wait_screen(tmux, "top", coloured_screen, [&](const std::vector<std::string>& coloured) {
+    const int row1 = line_with(coloured, id(1));
+    return row1 >= 0 && coloured[static_cast<size_t>(row1)].find("\x1b[32mSTREAMING") != std::string::npos;
+  }, 15s, true);
+  EXPECT_TRUE(green) << coloured_screen;
 
   // Sort: r reverses (DEVICE descending): sim1 above sim0.
   tmux.keys("top", "r");
