@@ -11,6 +11,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <optional>
 #include <set>
 
 #include "bridge/bridge_domain.hpp"
@@ -53,6 +54,17 @@ struct Subscriber : compass::test::Subscriber {
                                                          qp::command_reader()};
   compass::dds::Writer<compass_msg_CommandRequest> requests{domain().participant(), domain().command_request(),
                                                             qp::command_writer()};
+
+  // The reply to this test's request `id`, running `io` until it comes (nullopt after 5 s).
+  std::optional<compass_msg_CommandReply> reply_to(asio::io_context& io, std::uint32_t id) {
+    std::optional<compass_msg_CommandReply> reply;
+    run_until(io, [&] {
+      for (auto& s : replies.take())
+        if (s.info.valid_data && kHost == s.data.client_id && s.data.request_id == id) reply = s.data;
+      return reply.has_value();
+    }, 5s);
+    return reply;
+  }
 };
 
 class DaemonTest : public ::testing::Test {
@@ -211,11 +223,8 @@ TEST_F(DaemonTest, CommandsDisabledByDefaultAndDuplicateIdsReportedUntilTheOther
   r.request_id = 9;
   r.kind = compass_msg_REBOOT;
   ASSERT_EQ(sub.requests.write(r), DDS_RETCODE_OK);
-  std::optional<compass_msg_CommandReply> reply;
-  ASSERT_TRUE(run_until(io, [&] {
-    for (auto& s : sub.replies.take()) if (s.info.valid_data && kHost == s.data.client_id) reply = s.data;
-    return reply.has_value();
-  }, 5s));
+  const auto reply = sub.reply_to(io, 9);
+  ASSERT_TRUE(reply);
   EXPECT_EQ(reply->result, compass_msg_COMMANDS_DISABLED);
   for (const auto& m : a.dev.received) EXPECT_NE(m.type(), compass::protocol::MessageType::kReboot);
 
@@ -323,17 +332,12 @@ TEST_F(DaemonTest, InRunEstimatesReachTheDeviceUnstoredInDeviceMode) {
 
   // CALIBRATION_STORE now: the stored model goes back first, then SAVE_PARAMS.
   EXPECT_EQ(saves(a), 0);
-  compass_msg_CommandRequest r{};
-  std::snprintf(r.device_id, sizeof r.device_id, "%s", (kHost + "/a").c_str());
-  std::snprintf(r.client_id, sizeof r.client_id, "%s", kHost.c_str());
+  compass_msg_CommandRequest r = compass::test::command_to(kHost + "/a", kHost);
   r.request_id = 21;
   r.kind = compass_msg_CALIBRATION_STORE;
   ASSERT_EQ(sub.requests.write(r), DDS_RETCODE_OK);
-  std::optional<compass_msg_CommandReply> reply;
-  ASSERT_TRUE(run_until(io, [&] {
-    for (auto& s : sub.replies.take()) if (s.info.valid_data && kHost == s.data.client_id) reply = s.data;
-    return reply.has_value();
-  }, 5s));
+  auto reply = sub.reply_to(io, 21);
+  ASSERT_TRUE(reply);
   EXPECT_EQ(reply->result, compass_msg_ACK);
   int last_set = -1, save = -1;
   for (std::size_t i = 0; i < a.dev.received.size(); ++i) {
@@ -350,12 +354,8 @@ TEST_F(DaemonTest, InRunEstimatesReachTheDeviceUnstoredInDeviceMode) {
   a.dev.nack_types.insert(protocol::MessageType::kSetCalibration);
   r.request_id = 22;
   ASSERT_EQ(sub.requests.write(r), DDS_RETCODE_OK);
-  reply.reset();
-  ASSERT_TRUE(run_until(io, [&] {
-    for (auto& s : sub.replies.take())
-      if (s.info.valid_data && kHost == s.data.client_id && s.data.request_id == 22) reply = s.data;
-    return reply.has_value();
-  }, 5s));
+  reply = sub.reply_to(io, 22);
+  ASSERT_TRUE(reply);
   EXPECT_EQ(reply->result, compass_msg_NACK);
   EXPECT_NE(std::string(reply->message).find("nothing stored"), std::string::npos) << reply->message;
   EXPECT_EQ(saves(a), 1) << "SAVE_PARAMS sent although the model could not be put back";
