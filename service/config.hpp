@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "bridge/fusion/in_run_calibration_settings.hpp"
+
 namespace compass::service {
 
 // Output rates pushed to the device after the handshake; 0 switches a stream off.
@@ -41,7 +43,7 @@ enum class Ros2Source { kHost, kDevice };
 
 // What becomes of the hard and soft iron host fusion learns while the compass turns: nothing (off),
 // used by host fusion only (host), or also sent to the device as SET_CALIBRATION, never stored (device).
-enum class InRunCalibration { kOff, kHost, kDevice };
+using InRunCalibration = fusion::InRunCalibrationMode;  // the host fusion's own
 const char* in_run_calibration_name(InRunCalibration mode);  // "off" | "host" | "device"
 
 // A host:port as written and as parsed (a numeric IPv4 or IPv6 address; "[::1]:10110" for IPv6).

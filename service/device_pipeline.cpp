@@ -7,6 +7,7 @@
 #include <cstring>
 #include <type_traits>
 
+#include "bridge/enum_names.hpp"
 #include "bridge/fixed_string.hpp"
 #include "bridge/fusion/calibration_wire.hpp"
 #include "bridge/realtime_clock.hpp"
@@ -104,7 +105,7 @@ DevicePipeline::DevicePipeline(bridge::BridgeDomain& domain, PipelineSettings se
       fusion_settings_([&] {
         fusion::HostFusionSettings f;
         f.location = to_fusion(settings_.location);
-        f.in_run_calibration = to_fusion(settings_.device.in_run_calibration);
+        f.in_run_calibration = settings_.device.in_run_calibration;
         return f;
       }()),
       fusion_(fusion_settings_),
@@ -239,7 +240,7 @@ void DevicePipeline::check_in_run_calibration() {
   const fusion::InRunCalibrationStatus st = in_run_status();
   if (st.state != logged_in_run_state_) {
     spdlog::info("{}: in-run calibration {} -> {} (estimate {})", settings_.device.name,
-                 in_run_state_name(logged_in_run_state_), in_run_state_name(st.state), st.generation);
+                 bridge::enum_name(to_idl(logged_in_run_state_)), bridge::enum_name(to_idl(st.state)), st.generation);
     logged_in_run_state_ = st.state;
   }
   if (settings_.device.in_run_calibration != InRunCalibration::kDevice || !session_) return;

@@ -17,25 +17,6 @@ compass_msg_InRunCalibrationState to_idl(fusion::InRunCalibrationState state) {
   return compass_msg_IN_RUN_OFF;
 }
 
-fusion::InRunCalibrationMode to_fusion(InRunCalibration mode) {
-  switch (mode) {
-    case InRunCalibration::kOff: return fusion::InRunCalibrationMode::kOff;
-    case InRunCalibration::kHost: return fusion::InRunCalibrationMode::kHost;
-    case InRunCalibration::kDevice: return fusion::InRunCalibrationMode::kDevice;
-  }
-  return fusion::InRunCalibrationMode::kHost;
-}
-
-const char* in_run_state_name(fusion::InRunCalibrationState state) {
-  switch (state) {
-    case fusion::InRunCalibrationState::kOff: return "OFF";
-    case fusion::InRunCalibrationState::kConverging: return "CONVERGING";
-    case fusion::InRunCalibrationState::kConverged: return "CONVERGED";
-    case fusion::InRunCalibrationState::kRejected: return "REJECTED";
-  }
-  return "OFF";
-}
-
 namespace {
 constexpr std::size_t kPushedIdsKept = 16;  // echoes come within a second; a few spare
 

@@ -26,8 +26,6 @@ namespace compass::service {
 
 // The one mapping of host fusion's state to the IDL enumeration.
 compass_msg_InRunCalibrationState to_idl(fusion::InRunCalibrationState state);
-fusion::InRunCalibrationMode to_fusion(InRunCalibration mode);
-const char* in_run_state_name(fusion::InRunCalibrationState state);  // OFF, CONVERGING, ...
 
 // At most one estimate per this interval goes to a device: each one restarts the device's own
 // estimator, and a heading that settles again every few seconds is worse than a slightly older

@@ -38,14 +38,6 @@ enum class HostEstimator : std::uint8_t {
   kThesis,  // the thesis's static solution + open-loop gyro integration (baseline)
 };
 
-// What becomes of the in-run magnetometer calibration (hard and soft iron learned while the
-// compass turns). It never replaces the stored calibration: it corrects on top of it.
-enum class InRunCalibrationMode : std::uint8_t {
-  kOff,     // not estimated
-  kHost,    // estimated and used by the host fusion; the device is left alone
-  kDevice,  // as kHost, and the daemon also sends each new estimate to the device (not stored)
-};
-
 enum class InRunCalibrationState : std::uint8_t {
   kOff,         // mode kOff
   kConverging,  // learning: not enough rotation yet, or learning again after a change of iron

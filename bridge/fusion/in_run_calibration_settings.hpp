@@ -1,10 +1,20 @@
-// The in-run magnetometer calibration's parameters (bridge/fusion/in_run_calibration.hpp says what
-// each test does). Apart from the fusion so that the host fusion's settings can carry them.
+// The in-run magnetometer calibration's mode and parameters (bridge/fusion/in_run_calibration.hpp
+// says what each test does). Apart from the fusion so that the host fusion's and the daemon's
+// settings can carry them.
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 
 namespace compass::fusion {
+
+// What becomes of the in-run magnetometer calibration (hard and soft iron learned while the
+// compass turns). It never replaces the stored calibration: it corrects on top of it.
+enum class InRunCalibrationMode : std::uint8_t {
+  kOff,     // not estimated
+  kHost,    // estimated and used by the host fusion; the device is left alone
+  kDevice,  // as kHost, and the daemon also sends each new estimate to the device (not stored)
+};
 
 struct InRunCalibrationSettings {
   double sample_spacing_deg{4.0};     // rotation between two history samples

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "bridge/enum_names.hpp"
 #include "service/in_run_calibration.hpp"
 
 using namespace compass::service;
@@ -28,10 +29,7 @@ TEST(InRunCalibration, EveryStateMapsToItsOwnIdlValue) {
   EXPECT_EQ(to_idl(fusion::InRunCalibrationState::kConverging), compass_msg_IN_RUN_CONVERGING);
   EXPECT_EQ(to_idl(fusion::InRunCalibrationState::kConverged), compass_msg_IN_RUN_CONVERGED);
   EXPECT_EQ(to_idl(fusion::InRunCalibrationState::kRejected), compass_msg_IN_RUN_REJECTED);
-  EXPECT_STREQ(in_run_state_name(fusion::InRunCalibrationState::kRejected), "REJECTED");
-  EXPECT_EQ(to_fusion(InRunCalibration::kOff), fusion::InRunCalibrationMode::kOff);
-  EXPECT_EQ(to_fusion(InRunCalibration::kHost), fusion::InRunCalibrationMode::kHost);
-  EXPECT_EQ(to_fusion(InRunCalibration::kDevice), fusion::InRunCalibrationMode::kDevice);
+  EXPECT_STREQ(compass::bridge::enum_name(to_idl(fusion::InRunCalibrationState::kRejected)), "REJECTED");
 }
 
 TEST(InRunCalibration, OnlyAConvergedEstimateIsSentAndEachGenerationOnce) {
