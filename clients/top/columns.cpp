@@ -41,6 +41,9 @@ double gap_rate(const DeviceView& d) { return d.sequence_gaps_per_s; }
 double loss_rate(const DeviceView& d) { return d.frames_lost_per_s; }
 double link_number(const DeviceView& d) { return d.has_status ? static_cast<double>(d.status.link_state) : kNaN; }
 double cal_number(const DeviceView& d) { return d.has_status ? static_cast<double>(d.status.calibration_state) : kNaN; }
+double in_run_number(const DeviceView& d) {
+  return d.has_status ? static_cast<double>(d.status.in_run_calibration) : kNaN;
+}
 double source_number(const DeviceView& d) { return d.has_attitude ? static_cast<double>(d.attitude.source) : kNaN; }
 // Received over configured, the worst stream: 1 when every stream arrives at its rate.
 double rate_ratio(const DeviceView& d) {
@@ -62,6 +65,9 @@ std::string source_text(const DeviceView& d) {
 }
 std::string cal_text(const DeviceView& d) {
   return d.has_status ? bridge::enum_name(d.status.calibration_state) : "-";
+}
+std::string in_run_text(const DeviceView& d) {
+  return d.has_status ? bridge::enum_name(d.status.in_run_calibration) : "-";
 }
 std::string rates_text(const double (&hz)[static_cast<int>(Stream::kCount)]) {
   std::string s;
@@ -102,6 +108,16 @@ Tone cal_tone(const DeviceView& d) {
   if (d.status.calibration_state == compass_msg_FAILED) return Tone::kBad;
   if (d.status.calibration_state == compass_msg_NONE) return Tone::kWarn;
   return Tone::kNormal;
+}
+// The host's own estimate of the iron: a rejected one means the heading rests on the gyroscope.
+Tone in_run_tone(const DeviceView& d) {
+  if (!d.has_status) return Tone::kDim;
+  switch (d.status.in_run_calibration) {
+    case compass_msg_IN_RUN_CONVERGED: return Tone::kGood;
+    case compass_msg_IN_RUN_REJECTED: return Tone::kWarn;
+    case compass_msg_IN_RUN_OFF: return Tone::kDim;
+    default: return Tone::kNormal;
+  }
 }
 Tone rate_tone(const DeviceView& d) {
   const double r = rate_ratio(d);
@@ -151,6 +167,7 @@ const std::vector<Column>& screen_columns() {
        divergence_tone},
       {"AGE", 5, Align::kRight, age_text, age, age_tone},
       {"CAL", 10, Align::kLeft, cal_text, cal_number, cal_tone},
+      {"IN-RUN", 10, Align::kLeft, in_run_text, in_run_number, in_run_tone},
       {"RX HZ i/m/a/e", 15, Align::kLeft, [](const DeviceView& d) { return rates_text(d.received_hz); }, rate_ratio,
        rate_tone},
       {"CFG HZ", 15, Align::kLeft, [](const DeviceView& d) { return rates_text(d.configured_hz); }, nullptr, normal},
@@ -186,6 +203,7 @@ std::vector<Field> device_fields(const DeviceView& d) {
       {"heading_accuracy_deg", num(heading_accuracy_deg(d), 2), true},
       {"divergence_deg", num(divergence(d), 2), true},
       {"calibration_state", known(d.has_status, cal_text(d)), true},
+      {"in_run_calibration", known(d.has_status, in_run_text(d)), true},
       {"imu_received_hz", num(d.received_hz[idx(Stream::kImu)]), true},
       {"imu_rate_hz", num(d.configured_hz[idx(Stream::kImu)]), true},
       {"mag_received_hz", num(d.received_hz[idx(Stream::kMag)]), true},
@@ -213,7 +231,6 @@ std::vector<Field> device_fields(const DeviceView& d) {
       {"last_error", text(s ? str(st.last_error) : ""), false},
       {"duplicate_device_id", flag(s && st.duplicate_device_id), false},
       {"commands_accepted", flag(s && st.commands_accepted), false},
-      {"in_run_calibration", known(s, s ? bridge::enum_name(st.in_run_calibration) : ""), false},
       {"divergence_warning", flag(s && st.divergence_warning), false},
       {"declination_deg", num(d.has_attitude ? d.attitude.declination_deg : kNaN, 2), false},
       {"flags", count(d.has_attitude ? d.attitude.flags : 0), false},

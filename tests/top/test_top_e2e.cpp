@@ -202,6 +202,7 @@ TEST_F(TopE2E, OnceAndJsonAgreeWithWhatCompassdPublishes) {
     const auto& env = pub.env[id(i)];
     EXPECT_EQ(r[column("link_state")], bridge::enum_name(st.link_state));
     EXPECT_EQ(r[column("calibration_state")], bridge::enum_name(st.calibration_state));
+    EXPECT_EQ(r[column("in_run_calibration")], bridge::enum_name(st.in_run_calibration));
     EXPECT_NEAR(std::stod(r[column("imu_rate_hz")]), info.imu_rate_hz, 0.05);
     EXPECT_NEAR(std::stod(r[column("attitude_rate_hz")]), info.attitude_rate_hz, 0.05);
     EXPECT_NEAR(std::stod(r[column("imu_received_hz")]), info.imu_rate_hz, 0.2 * info.imu_rate_hz) << text;

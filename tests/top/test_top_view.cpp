@@ -35,6 +35,7 @@ std::vector<DeviceView> fleet(FleetModel& m, Clock::time_point t0, const std::st
     set(st.device_id, id);
     st.link_state = id == "hostb/sim1" ? compass_msg_DISCONNECTED : compass_msg_STREAMING;
     st.calibration_state = compass_msg_LOADED;
+    st.in_run_calibration = id == "hostb/sim1" ? compass_msg_IN_RUN_REJECTED : compass_msg_IN_RUN_CONVERGED;
     st.divergence_deg = 0.5;
     st.link_load = 0.52;
     m.on_status_locked(st, t0);
@@ -97,6 +98,8 @@ TEST(TopView, WideFrameShowsEveryColumn) {
   for (const auto& c : screen_columns()) EXPECT_NE(all.find(c.header), std::string::npos) << c.header;
   EXPECT_NE(all.find("32mSTREAMING"), std::string::npos) << "STREAMING in green (reverse on the selected row)";
   EXPECT_NE(all.find("\x1b[1;31mDISCONNECTED"), std::string::npos) << "DISCONNECTED in red";
+  EXPECT_NE(all.find("32mCONVERGED"), std::string::npos) << "a converged in-run estimate in green";
+  EXPECT_NE(all.find("33mREJECTED"), std::string::npos) << "a rejected in-run estimate in yellow";
   EXPECT_NE(all.find("2.0"), std::string::npos) << "CRC/s from the counters";
   EXPECT_NE(all.find("52%"), std::string::npos) << "link load";
 }
