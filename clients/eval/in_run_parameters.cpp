@@ -1,6 +1,7 @@
 #include "in_run_parameters.hpp"
 
 #include <cmath>
+#include <cstddef>
 #include <cstdlib>
 #include <iterator>
 
@@ -12,6 +13,7 @@ namespace {
 struct InRunParameter {
   const char* name;
   double fusion::InRunCalibrationSettings::*value;
+  std::size_t fusion::InRunCalibrationSettings::*count;  // a whole number instead (value null)
 };
 constexpr InRunParameter kInRunParameters[] = {
     {"spread_threshold", &fusion::InRunCalibrationSettings::spread_threshold},
@@ -21,6 +23,13 @@ constexpr InRunParameter kInRunParameters[] = {
     {"residual_limit_ut", &fusion::InRunCalibrationSettings::residual_limit_ut},
     {"update_threshold", &fusion::InRunCalibrationSettings::update_threshold},
     {"update_threshold_calibrated", &fusion::InRunCalibrationSettings::update_threshold_calibrated},
+    {"sample_spacing_deg", &fusion::InRunCalibrationSettings::sample_spacing_deg},
+    {"history_s", &fusion::InRunCalibrationSettings::history_s},
+    {"prior_sigma_calibrated", &fusion::InRunCalibrationSettings::prior_sigma_calibrated},
+    {"improvement_ratio", &fusion::InRunCalibrationSettings::improvement_ratio},
+    {"history_samples", nullptr, &fusion::InRunCalibrationSettings::history_samples},
+    {"min_samples", nullptr, &fusion::InRunCalibrationSettings::min_samples},
+    {"min_samples_change", nullptr, &fusion::InRunCalibrationSettings::min_samples_change},
 };
 
 }  // namespace
@@ -37,6 +46,14 @@ bool set_in_run_parameter(const std::string& text, fusion::InRunCalibrationSetti
     if (value.empty() || *end != '\0' || !std::isfinite(v) || v < 0) {
       *why = "--in-run " + text + ": the value must be a number >= 0";
       return false;
+    }
+    if (p.value == nullptr) {
+      if (v != std::floor(v) || v > 1e6) {
+        *why = "--in-run " + text + ": the value must be a whole number of samples (at most 1e6)";
+        return false;
+      }
+      settings.*p.count = std::size_t(v);
+      return true;
     }
     settings.*p.value = v;
     return true;

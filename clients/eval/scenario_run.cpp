@@ -16,6 +16,15 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 // How far a stored gyro bias is from the bias at a later power-up (1-sigma per axis). QST publishes
 // no turn-on repeatability for the QMI8658C: an assumption, a sixth of the drawn bias's 0.3 °/s.
 constexpr double kStoredGyroBiasResidual_dps = 0.05;
+// What a good field calibration still leaves: BROAD's calibrated magnetometer, fitted against its
+// optical ground truth as m = (I + E) R^T b + h on the five trials that turn through the whole
+// sphere without a deliberate disturbance (01, 04, 06, 21, 24; the translation trials turn too
+// little to separate E from h), keeps a hard iron of 0.6 µT RMS per axis and a symmetric soft
+// iron whose elements are 1.6 % RMS (diagonal and off-diagonal alike). A simulated calibrated unit
+// keeps a residual drawn with those sigmas, so that thresholds frozen on the scenarios meet a
+// field that, like a real one, is not exactly one sphere.
+constexpr double kStoredHardIronResidual_ut = 0.6;
+constexpr double kStoredSoftIronResidual = 0.016;
 
 fusion::Mat3d inverse(const sim::M3& m) {
   Eigen::Matrix3d e;
@@ -64,6 +73,20 @@ fusion::CalibrationModel unit_calibration(std::uint64_t seed, sim::ScenarioCalib
   // raw = S · (M · b) + h  →  b = M⁻¹ · S⁻¹ · (raw − h)
   c.mag_hard_iron_ut = vec(e.hard_iron_ut());
   c.mag_soft_iron = inverse(e.soft_iron());
+  // The fit's residual (kStoredHardIronResidual_ut, kStoredSoftIronResidual): the stored soft iron
+  // is (I + E) S⁻¹ with E symmetric, the stored hard iron off by a drawn vector.
+  sim::Rng residual(seed ^ 0x3A61F0ull);
+  for (int i = 0; i < 3; ++i) c.mag_hard_iron_ut[i] += residual.gaussian(kStoredHardIronResidual_ut);
+  double e_sym[3][3];
+  for (int r = 0; r < 3; ++r)
+    for (int k = r; k < 3; ++k) e_sym[r][k] = e_sym[k][r] = residual.gaussian(kStoredSoftIronResidual);
+  const fusion::Mat3d s_inv = c.mag_soft_iron;
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) {
+      double v = s_inv[r][k];
+      for (int j = 0; j < 3; ++j) v += e_sym[r][j] * s_inv[j][k];
+      c.mag_soft_iron[r][k] = v;
+    }
   c.mag_to_imu = inverse(e.mag_misalignment());
   // raw = A · a + bias  →  a = A⁻¹ · (raw − bias)
   c.acc_bias_m_s2 = vec(e.acc_bias_m_s2());

@@ -42,10 +42,11 @@ bool run_scenario(const sim::Scenario& s, const ScenarioRunOptions& o,
                   const std::vector<fusion::HostEstimator>& estimators, std::vector<ScenarioTrace>& traces,
                   std::string& error);
 
-// The unit's drawn errors at 25 °C inverted into a calibration model, as an ideal calibration
-// procedure would find them: magnetometer hard and soft iron and misalignment, accelerometer bias
-// and matrix, gyroscope matrix, and the gyroscope bias of an earlier power-up (off by a drawn
-// residual of 0.05 °/s per axis). The noise and the gyro bias walk stay uncorrected; with
+// The unit's drawn errors at 25 °C inverted into a calibration model, as a good calibration
+// procedure would find them: magnetometer hard and soft iron (off by a drawn residual of the size
+// BROAD's calibrated magnetometer keeps: 0.6 µT per axis, 1.6 % soft iron) and misalignment,
+// accelerometer bias and matrix, gyroscope matrix, and the gyroscope bias of an earlier power-up
+// (off by a drawn residual of 0.05 °/s per axis). The noise and the gyro bias walk stay uncorrected; with
 // kExactGyroScale so do the gyroscope's scale and cross-axis errors; kNone gives identity.
 fusion::CalibrationModel unit_calibration(std::uint64_t seed, sim::ScenarioCalibration which);
 
