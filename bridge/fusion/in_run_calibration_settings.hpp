@@ -20,9 +20,14 @@ struct InRunCalibrationSettings {
   double sample_spacing_deg{4.0};     // rotation between two history samples
   double history_s{90.0};             // longest history kept (s)
   std::size_t history_samples{240};   // most history samples kept
+  std::size_t history_samples_calibrated{320};  // the same on a stored calibration: a small change
+                                      // of iron is found against the stored fit's residual only
+                                      // over more of the sphere
   std::size_t min_samples{40};        // history needed before a fit counts
-  std::size_t min_samples_change{80}; // the same for a change of iron on a stored calibration (learnt
-                                      // in haste it costs more than holding the heading longer)
+  std::size_t min_samples_change{240}; // the same for a change of iron on a stored calibration: a
+                                       // stored calibration's own residual (soft iron a hard-iron
+                                       // fit cannot follow) biases a fit over less of the sphere,
+                                       // and learnt in haste that costs more than holding longer
   double consistency_tau_s{1.5};      // window of the world-frame spread
   double spread_threshold{0.1};       // spread / |B| that counts as inconsistent
   double change_time_s{2.0};          // inconsistent this long: the iron changed, history restarts
@@ -30,6 +35,9 @@ struct InRunCalibrationSettings {
   double converged_sigma{0.01};       // hard-iron 1-sigma (horizontal) / |B| needed to converge
   double residual_limit_ut{1.0};      // RMS misfit a fit may have: the bar a stored fit must pass
                                       // (MagFitSettings::max_residual_ut)
+  double residual_limit_calibrated_ut{1.5};  // the same on top of a stored calibration: its own
+                                      // residual adds to the noise (BROAD's calibrated field keeps
+                                      // about 1.2 µT per axis against its ground truth)
   double prior_sigma_uncalibrated{0.5};  // prior 1-sigma of h / |B| without a stored calibration
   double prior_sigma_calibrated{0.05};   // the same on top of a stored calibration
   // A new estimate must explain the field clearly better than the one in use: its misfit at most
@@ -39,6 +47,17 @@ struct InRunCalibrationSettings {
   // On top of a stored calibration only iron it clearly misses is learned (a magnet that came
   // with the compass): smaller offsets are the stored fit's own residual.
   double update_threshold_calibrated{0.1};
+  // A change of iron too small for the consistency test (a magnet a few centimetres away spreads
+  // the field by less than spread_threshold): on a stored calibration the last recent_samples
+  // history samples are fitted alone every few samples, and a hard iron that differs from the one
+  // in use by more than update_threshold_significant |B| (and 3 sigma), with a misfit at most
+  // significance_ratio of the one in use, in significance_checks fits in a row, is taken.
+  // Off: against a stored calibration with a realistic residual, a fit over part of the sphere
+  // finds offsets of a few µT that are not iron, as large as the magnets it is meant to find.
+  std::size_t recent_samples{0};      // 0: no such test
+  double update_threshold_significant{0.03};
+  double significance_ratio{0.7};
+  std::size_t significance_checks{3};
 };
 
 }  // namespace compass::fusion

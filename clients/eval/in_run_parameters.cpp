@@ -16,20 +16,26 @@ struct InRunParameter {
   std::size_t fusion::InRunCalibrationSettings::*count;  // a whole number instead (value null)
 };
 constexpr InRunParameter kInRunParameters[] = {
-    {"spread_threshold", &fusion::InRunCalibrationSettings::spread_threshold},
-    {"change_time_s", &fusion::InRunCalibrationSettings::change_time_s},
-    {"max_hold_s", &fusion::InRunCalibrationSettings::max_hold_s},
-    {"converged_sigma", &fusion::InRunCalibrationSettings::converged_sigma},
-    {"residual_limit_ut", &fusion::InRunCalibrationSettings::residual_limit_ut},
-    {"update_threshold", &fusion::InRunCalibrationSettings::update_threshold},
-    {"update_threshold_calibrated", &fusion::InRunCalibrationSettings::update_threshold_calibrated},
-    {"sample_spacing_deg", &fusion::InRunCalibrationSettings::sample_spacing_deg},
-    {"history_s", &fusion::InRunCalibrationSettings::history_s},
-    {"prior_sigma_calibrated", &fusion::InRunCalibrationSettings::prior_sigma_calibrated},
-    {"improvement_ratio", &fusion::InRunCalibrationSettings::improvement_ratio},
+    {"spread_threshold", &fusion::InRunCalibrationSettings::spread_threshold, nullptr},
+    {"change_time_s", &fusion::InRunCalibrationSettings::change_time_s, nullptr},
+    {"max_hold_s", &fusion::InRunCalibrationSettings::max_hold_s, nullptr},
+    {"converged_sigma", &fusion::InRunCalibrationSettings::converged_sigma, nullptr},
+    {"residual_limit_ut", &fusion::InRunCalibrationSettings::residual_limit_ut, nullptr},
+    {"residual_limit_calibrated_ut", &fusion::InRunCalibrationSettings::residual_limit_calibrated_ut, nullptr},
+    {"update_threshold", &fusion::InRunCalibrationSettings::update_threshold, nullptr},
+    {"update_threshold_calibrated", &fusion::InRunCalibrationSettings::update_threshold_calibrated, nullptr},
+    {"sample_spacing_deg", &fusion::InRunCalibrationSettings::sample_spacing_deg, nullptr},
+    {"history_s", &fusion::InRunCalibrationSettings::history_s, nullptr},
+    {"prior_sigma_calibrated", &fusion::InRunCalibrationSettings::prior_sigma_calibrated, nullptr},
+    {"improvement_ratio", &fusion::InRunCalibrationSettings::improvement_ratio, nullptr},
     {"history_samples", nullptr, &fusion::InRunCalibrationSettings::history_samples},
+    {"history_samples_calibrated", nullptr, &fusion::InRunCalibrationSettings::history_samples_calibrated},
     {"min_samples", nullptr, &fusion::InRunCalibrationSettings::min_samples},
     {"min_samples_change", nullptr, &fusion::InRunCalibrationSettings::min_samples_change},
+    {"recent_samples", nullptr, &fusion::InRunCalibrationSettings::recent_samples},
+    {"update_threshold_significant", &fusion::InRunCalibrationSettings::update_threshold_significant, nullptr},
+    {"significance_ratio", &fusion::InRunCalibrationSettings::significance_ratio, nullptr},
+    {"significance_checks", nullptr, &fusion::InRunCalibrationSettings::significance_checks},
 };
 
 }  // namespace
