@@ -113,10 +113,11 @@ TEST(EvalScenarios, EveryScenarioHasBroadsKeysAndItsOwn) {
       EXPECT_TRUE(m.contains(k) && m[k].is_number()) << est << " " << k;
   }
   // Sanity bounds, far from today's figures: without any disturbance, calibrated, both estimators
-  // know where they are; nothing, however disturbed, is lost completely.
+  // know where they are (the host's heading within its stored calibration's residual, about 1 deg);
+  // nothing, however disturbed, is lost completely.
   for (const auto& j : r.rows) {
     if (j.at("trial") == "reference") {
-      EXPECT_LT(j.at("heading_rmse_deg").get<double>(), j.at("estimator") == "host" ? 1.0 : 10.0) << j.dump();
+      EXPECT_LT(j.at("heading_rmse_deg").get<double>(), j.at("estimator") == "host" ? 3.0 : 10.0) << j.dump();
       EXPECT_LT(j.at("inclination_rmse_deg").get<double>(), j.at("estimator") == "host" ? 1.0 : 10.0) << j.dump();
     }
     EXPECT_LT(j.at("total_rmse_deg").get<double>(), 60.0) << j.dump();
