@@ -116,7 +116,9 @@ Row score_row(const sim::Scenario& s, std::uint64_t seed, fusion::HostEstimator 
                       {"heading_rmse_deg", number_or_null(w.heading_rmse_deg)},
                       {"reference_heading_rmse_deg", number_or_null(r.heading_rmse_deg)},
                       {"excess_deg", number_or_null(excess)},
-                      {"heading_within_1sigma", number_or_null(w.heading_within_1sigma)}});
+                      {"heading_within_1sigma", number_or_null(w.heading_within_1sigma)},
+                      {"mag_rejected_fraction", number_or_null(w.mag_rejected_fraction)},
+                      {"heading_held_fraction", number_or_null(w.heading_held_fraction)}});
       if (std::isfinite(excess) && !(excess <= row.worst_excess_deg)) row.worst_excess_deg = excess;
     }
     j["events"] = list;

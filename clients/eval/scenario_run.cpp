@@ -5,6 +5,7 @@
 #include <chrono>
 
 #include "broad_trial.hpp"
+#include "core/estimator.hpp"
 #include "sim/sim_compass.hpp"
 #include "sim/sim_time.hpp"
 #include "sim_pipeline.hpp"
@@ -149,6 +150,8 @@ bool run_scenario(const sim::Scenario& s, const ScenarioRunOptions& o,
       sample.t_s = imu.truth.t_s;
       sample.valid = a.valid;
       sample.heading_sigma_deg = a.heading_accuracy_deg;
+      sample.mag_rejected = (a.estimator_flags & core::kFlagMagDisturbance) != 0;
+      sample.heading_held = (a.host_flags & fusion::kHostHeadingHeld) != 0;
       if (a.valid) {
         const AttitudeError e = attitude_error(a.q_body_to_magnetic_enu, q_truth);
         sample.total_deg = e.total_rad / kDeg;
@@ -181,10 +184,12 @@ bool run_scenario(const sim::Scenario& s, const ScenarioRunOptions& o,
 
 WindowScore score_window(const ScenarioTrace& trace, double from_s, double to_s) {
   double total = 0, heading = 0, inclination = 0;
-  std::size_t n = 0, within = 0;
+  std::size_t n = 0, within = 0, rejected = 0, held = 0;
   for (const ScenarioSample& s : trace.samples) {
     if (!s.valid || s.t_s < from_s || s.t_s >= to_s) continue;
     ++n;
+    if (s.mag_rejected) ++rejected;
+    if (s.heading_held) ++held;
     total += s.total_deg * s.total_deg;
     heading += s.heading_deg * s.heading_deg;
     inclination += s.inclination_deg * s.inclination_deg;
@@ -197,6 +202,8 @@ WindowScore score_window(const ScenarioTrace& trace, double from_s, double to_s)
   w.heading_rmse_deg = std::sqrt(heading / double(n));
   w.inclination_rmse_deg = std::sqrt(inclination / double(n));
   w.heading_within_1sigma = double(within) / double(n);
+  w.mag_rejected_fraction = double(rejected) / double(n);
+  w.heading_held_fraction = double(held) / double(n);
   return w;
 }
 

@@ -20,6 +20,8 @@ struct ScenarioSample {
   double total_deg{0}, heading_deg{0}, inclination_deg{0};
   double heading_sigma_deg{0};  // the estimator's stated 1-sigma heading accuracy
   bool valid{false};            // the estimator had an attitude
+  bool mag_rejected{false};     // the estimator's norm/dip test rejected the field
+  bool heading_held{false};     // the in-run calibration held the heading on the gyroscope
 };
 
 struct ScenarioTrace {
@@ -55,6 +57,8 @@ struct WindowScore {
   std::size_t samples{0};
   double total_rmse_deg{NAN}, heading_rmse_deg{NAN}, inclination_rmse_deg{NAN};
   double heading_within_1sigma{NAN};  // fraction with heading error <= the stated 1-sigma
+  double mag_rejected_fraction{NAN};  // fraction with the field rejected by the norm/dip test
+  double heading_held_fraction{NAN};  // fraction with the heading held by the in-run calibration
 };
 WindowScore score_window(const ScenarioTrace& trace, double from_s, double to_s);
 
