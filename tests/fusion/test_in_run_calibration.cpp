@@ -113,6 +113,31 @@ TEST(InRunCalibration, AMagnetAttachedLaterIsDetectedHeldAndLearned) {
   EXPECT_FALSE(after.last.hold_heading);
 }
 
+// A stored calibration as good as a field calibration gets (BROAD's calibrated magnetometer
+// keeps about 0.6 µT of hard iron and 1.6 % soft iron per element, 1-sigma): its residual is not
+// learned as iron, the fit that learns a magnet attached later is not refused for the misfit the
+// residual adds (with a limit of 1.0 µT it was: REJECTED, the magnet never learned), and the
+// magnet is learned.
+TEST(InRunCalibration, AMagnetOnTopOfAnImperfectStoredCalibrationIsLearned) {
+  InRunCalibration irc;
+  irc.reset(true, InRunCalibrationMode::kHost);
+  Tumble tumble(6);
+  Eigen::Matrix3d soft;
+  soft << 1.035, -0.025, 0.03, -0.025, 0.97, 0.03, 0.03, 0.03, 1.02;  // about 2 sigma of BROAD's
+  const Eigen::Vector3d residual(0.6, -0.5, 0.7);
+  Seen before;
+  feed(irc, tumble, 0, 60, residual, before, Eigen::Vector3d::Zero(), soft);
+  EXPECT_EQ(irc.state(), InRunCalibrationState::kConverged);
+  EXPECT_EQ(irc.generation(), 0u);  // the stored calibration's own residual is not iron
+  const Eigen::Vector3d magnet(14, -9, 8);
+  Seen after;
+  feed(irc, tumble, 60, 150, residual + magnet, after, Eigen::Vector3d::Zero(), soft, 8);
+  EXPECT_TRUE(after.saw_hold);
+  EXPECT_EQ(irc.state(), InRunCalibrationState::kConverged);
+  EXPECT_GE(irc.generation(), 1u);
+  EXPECT_LT(dist(irc.hard_iron_ut(), residual + magnet), 1.5);
+}
+
 TEST(InRunCalibration, AWorldFixedDisturbanceIsNotLearnedAsIron) {
   InRunCalibration irc;
   irc.reset(true, InRunCalibrationMode::kHost);
