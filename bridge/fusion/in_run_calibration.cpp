@@ -208,7 +208,8 @@ InRunCalibration::Fit InRunCalibration::fit(std::size_t first) const {
   // Unknowns x = (h, c, bz): |m - h|^2 = B^2 written as (m / B) h + c = |m|^2 / (2B), and
   // up (m - h) = bz. Both rows are in µT near the solution.
   double b = 0;
-  for (auto it = begin; it != history_.end(); ++it) b += norm3({it->m[0] - used_[0], it->m[1] - used_[1], it->m[2] - used_[2]});
+  for (auto it = begin; it != history_.end(); ++it)
+    b += norm3({it->m[0] - used_[0], it->m[1] - used_[1], it->m[2] - used_[2]});
   b /= double(count);
   if (!(b > 1.0)) return f;
   Eigen::Matrix<double, 5, 5> a = Eigen::Matrix<double, 5, 5>::Zero();

@@ -12,7 +12,7 @@
 namespace compass::sim {
 
 enum class ScenarioCalibration : std::uint8_t {
-  kExact,          // the host applies the unit's exact calibration (its drawn errors at 25 °C, inverted)
+  kExact,          // the unit's calibration: its drawn errors at 25 °C inverted, off by a field calibration's residual
   kExactGyroScale, // as kExact, but the gyroscope's scale and cross-axis errors stay (no turntable fit)
   kNone,           // nothing calibrated: the host applies identity, hard and soft iron stay in the data
 };
