@@ -86,8 +86,13 @@ TEST(EvalScenarios, EveryScenarioHasBroadsKeysAndItsOwn) {
     if (j.contains("events")) {
       ASSERT_EQ(j["events"].size(), 2u) << trial << ": attach and remove";
       for (const auto& e : j["events"]) {
-        for (const char* k : {"heading_rmse_deg", "reference_heading_rmse_deg", "excess_deg", "heading_within_1sigma"})
+        for (const char* k : {"heading_rmse_deg", "reference_heading_rmse_deg", "excess_deg", "heading_within_1sigma",
+                              "mag_rejected_fraction", "heading_held_fraction"})
           EXPECT_TRUE(e.contains(k) && e[k].is_number()) << trial << " " << k;
+        for (const char* k : {"mag_rejected_fraction", "heading_held_fraction"}) {
+          EXPECT_GE(e.at(k).get<double>(), 0.0) << trial << " " << k;
+          EXPECT_LE(e.at(k).get<double>(), 1.0) << trial << " " << k;
+        }
         const double from = e.at("window_s")[0], to = e.at("window_s")[1];
         EXPECT_DOUBLE_EQ(from, e.at("t_s").get<double>() + 30.0);
         EXPECT_DOUBLE_EQ(to, from + 30.0);
@@ -141,11 +146,25 @@ TEST(EvalScenarios, SameSeedSameFiguresOtherSeedOtherFigures) {
   EXPECT_NE(a.rows[0].at("heading_rmse_deg"), c.rows[0].at("heading_rmse_deg"));
 }
 
+TEST(EvalScenarios, InRunParametersReachTheFusion) {
+  // A sample count and a fraction each change what a change of iron on a stored calibration does.
+  const ScenariosRun a = run_scenarios("--json --scenario attached_2cm --estimator host");
+  const ScenariosRun b = run_scenarios("--json --scenario attached_2cm --estimator host --in-run min_samples_change=80");
+  const ScenariosRun c = run_scenarios("--json --scenario attached_2cm --estimator host --in-run spread_threshold=0.3");
+  ASSERT_EQ(a.rows.size(), 1u);
+  ASSERT_EQ(b.rows.size(), 1u);
+  ASSERT_EQ(c.rows.size(), 1u);
+  EXPECT_NE(a.rows[0].at("heading_rmse_deg"), b.rows[0].at("heading_rmse_deg"));
+  EXPECT_NE(a.rows[0].at("heading_rmse_deg"), c.rows[0].at("heading_rmse_deg"));
+}
+
 TEST(EvalScenarios, RejectsUnknownNamesAndPrintsATableWithoutJson) {
   EXPECT_EQ(run_scenarios("--scenario nosuch 2>/dev/null").status, 2);
   EXPECT_EQ(run_scenarios("--estimator kalman 2>/dev/null").status, 2);
   EXPECT_EQ(run_scenarios("--in-run-calibration sometimes 2>/dev/null").status, 2);
   EXPECT_EQ(run_scenarios("--seeds 0 2>/dev/null").status, 2);
+  EXPECT_EQ(run_scenarios("--in-run nosuch=1 2>/dev/null").status, 2);
+  EXPECT_EQ(run_scenarios("--in-run min_samples_change=2.5 2>/dev/null").status, 2) << "a count of samples";
   const auto t = compass::test::run_command(std::string(COMPASS_BIN_DIR) +
                                             "/compass-eval scenarios --scenario reference --estimator thesis");
   EXPECT_EQ(t.exit_code, 0);
