@@ -1,6 +1,7 @@
 #include "in_run_parameters.hpp"
 
 #include <cmath>
+#include <cstddef>
 #include <cstdlib>
 #include <iterator>
 
@@ -12,15 +13,29 @@ namespace {
 struct InRunParameter {
   const char* name;
   double fusion::InRunCalibrationSettings::*value;
+  std::size_t fusion::InRunCalibrationSettings::*count;  // a whole number instead (value null)
 };
 constexpr InRunParameter kInRunParameters[] = {
-    {"spread_threshold", &fusion::InRunCalibrationSettings::spread_threshold},
-    {"change_time_s", &fusion::InRunCalibrationSettings::change_time_s},
-    {"max_hold_s", &fusion::InRunCalibrationSettings::max_hold_s},
-    {"converged_sigma", &fusion::InRunCalibrationSettings::converged_sigma},
-    {"residual_limit_ut", &fusion::InRunCalibrationSettings::residual_limit_ut},
-    {"update_threshold", &fusion::InRunCalibrationSettings::update_threshold},
-    {"update_threshold_calibrated", &fusion::InRunCalibrationSettings::update_threshold_calibrated},
+    {"spread_threshold", &fusion::InRunCalibrationSettings::spread_threshold, nullptr},
+    {"change_time_s", &fusion::InRunCalibrationSettings::change_time_s, nullptr},
+    {"max_hold_s", &fusion::InRunCalibrationSettings::max_hold_s, nullptr},
+    {"converged_sigma", &fusion::InRunCalibrationSettings::converged_sigma, nullptr},
+    {"residual_limit_ut", &fusion::InRunCalibrationSettings::residual_limit_ut, nullptr},
+    {"residual_limit_calibrated_ut", &fusion::InRunCalibrationSettings::residual_limit_calibrated_ut, nullptr},
+    {"update_threshold", &fusion::InRunCalibrationSettings::update_threshold, nullptr},
+    {"update_threshold_calibrated", &fusion::InRunCalibrationSettings::update_threshold_calibrated, nullptr},
+    {"sample_spacing_deg", &fusion::InRunCalibrationSettings::sample_spacing_deg, nullptr},
+    {"history_s", &fusion::InRunCalibrationSettings::history_s, nullptr},
+    {"prior_sigma_calibrated", &fusion::InRunCalibrationSettings::prior_sigma_calibrated, nullptr},
+    {"improvement_ratio", &fusion::InRunCalibrationSettings::improvement_ratio, nullptr},
+    {"history_samples", nullptr, &fusion::InRunCalibrationSettings::history_samples},
+    {"history_samples_calibrated", nullptr, &fusion::InRunCalibrationSettings::history_samples_calibrated},
+    {"min_samples", nullptr, &fusion::InRunCalibrationSettings::min_samples},
+    {"min_samples_change", nullptr, &fusion::InRunCalibrationSettings::min_samples_change},
+    {"recent_samples", nullptr, &fusion::InRunCalibrationSettings::recent_samples},
+    {"update_threshold_significant", &fusion::InRunCalibrationSettings::update_threshold_significant, nullptr},
+    {"significance_ratio", &fusion::InRunCalibrationSettings::significance_ratio, nullptr},
+    {"significance_checks", nullptr, &fusion::InRunCalibrationSettings::significance_checks},
 };
 
 }  // namespace
@@ -37,6 +52,14 @@ bool set_in_run_parameter(const std::string& text, fusion::InRunCalibrationSetti
     if (value.empty() || *end != '\0' || !std::isfinite(v) || v < 0) {
       *why = "--in-run " + text + ": the value must be a number >= 0";
       return false;
+    }
+    if (p.value == nullptr) {
+      if (v != std::floor(v) || v > 1e6) {
+        *why = "--in-run " + text + ": the value must be a whole number of samples (at most 1e6)";
+        return false;
+      }
+      settings.*p.count = std::size_t(v);
+      return true;
     }
     settings.*p.value = v;
     return true;

@@ -20,6 +20,8 @@ struct ScenarioSample {
   double total_deg{0}, heading_deg{0}, inclination_deg{0};
   double heading_sigma_deg{0};  // the estimator's stated 1-sigma heading accuracy
   bool valid{false};            // the estimator had an attitude
+  bool mag_rejected{false};     // the estimator's norm/dip test rejected the field
+  bool heading_held{false};     // the in-run calibration held the heading on the gyroscope
 };
 
 struct ScenarioTrace {
@@ -42,10 +44,11 @@ bool run_scenario(const sim::Scenario& s, const ScenarioRunOptions& o,
                   const std::vector<fusion::HostEstimator>& estimators, std::vector<ScenarioTrace>& traces,
                   std::string& error);
 
-// The unit's drawn errors at 25 °C inverted into a calibration model, as an ideal calibration
-// procedure would find them: magnetometer hard and soft iron and misalignment, accelerometer bias
-// and matrix, gyroscope matrix, and the gyroscope bias of an earlier power-up (off by a drawn
-// residual of 0.05 °/s per axis). The noise and the gyro bias walk stay uncorrected; with
+// The unit's drawn errors at 25 °C inverted into a calibration model, as a good calibration
+// procedure would find them: magnetometer hard and soft iron (off by a drawn residual of the size
+// BROAD's calibrated magnetometer keeps: 0.6 µT per axis, 1.6 % soft iron) and misalignment,
+// accelerometer bias and matrix, gyroscope matrix, and the gyroscope bias of an earlier power-up
+// (off by a drawn residual of 0.05 °/s per axis). The noise and the gyro bias walk stay uncorrected; with
 // kExactGyroScale so do the gyroscope's scale and cross-axis errors; kNone gives identity.
 fusion::CalibrationModel unit_calibration(std::uint64_t seed, sim::ScenarioCalibration which);
 
@@ -54,6 +57,8 @@ struct WindowScore {
   std::size_t samples{0};
   double total_rmse_deg{NAN}, heading_rmse_deg{NAN}, inclination_rmse_deg{NAN};
   double heading_within_1sigma{NAN};  // fraction with heading error <= the stated 1-sigma
+  double mag_rejected_fraction{NAN};  // fraction with the field rejected by the norm/dip test
+  double heading_held_fraction{NAN};  // fraction with the heading held by the in-run calibration
 };
 WindowScore score_window(const ScenarioTrace& trace, double from_s, double to_s);
 
