@@ -7,6 +7,7 @@ add_library(compass_fusion STATIC
   calibration_wire.cpp
   declination.cpp
   gyro_matrix_fit.cpp
+  heading_accuracy.cpp
   host_fusion.cpp
   in_run_calibration.cpp
   imu_calibration.cpp

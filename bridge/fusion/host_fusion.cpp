@@ -25,46 +25,13 @@ core::Vec3<double> cv(const Vec3d& v) { return {v[0], v[1], v[2]}; }
 
 bool is_identity(const CalibrationModel& c) { return c.id == 0; }
 
-// Heading accuracy model (1-sigma, degrees where named so).
-// Without any calibration and before the in-run estimate converges, the hard iron is unknown and
-// can turn the heading by anything: the claim stays wide.
-constexpr double kUncalibratedHeadingSigmaDeg = 45.0;
-// A stored calibration whose fit residual is unknown is taken at the residual a fit may have to
-// pass (MagFitSettings::max_residual_ut).
-constexpr double kStoredResidualUnknownUt = 1.0;
-// A min/max (diagonal) calibration leaves the soft iron's cross terms: it counts double.
-constexpr double kMinMaxResidualFactor = 2.0;
-
-// The heading error a field misfit of r µT leaves, as a fraction of r / H: the heading follows the
-// field over many attitudes (tau_mag), and only the misfit across the horizontal field turns it.
-// Frozen at 0.3 by leave-one-out on BROAD's stated-1-sigma coverage (0.3 in six of ten folds,
-// 0.4 in three; each fold chose without its own trial).
-constexpr double kResidualToHeading = 0.3;
-
-// An in-run estimate with no stored calibration under it has no soft iron: the misfit the hard-iron
-// fit leaves understates the heading error of the soft iron it cannot model. Frozen at 3 on the
-// uncalibrated simulator scenarios (3 seeds each: converged 1-sigma coverage 0.67..0.80; 2 gave
-// 0.44..0.69, 5 gave 0.89..1.00).
-constexpr double kInRunAloneFactor = 3.0;
-
-// A min/max fit: per-axis scales only (a diagonal soft iron that is not the identity; identity
-// parameters come from a calibration applied upstream).
-bool minmax_soft_iron(const CalibrationModel& c) {
-  bool scaled = false;
-  for (int r = 0; r < 3; ++r)
-    for (int k = 0; k < 3; ++k) {
-      if (r != k && c.mag_soft_iron[r][k] != 0.0) return false;
-      if (r == k && c.mag_soft_iron[r][k] != 1.0) scaled = true;
-    }
-  return scaled;
-}
-
 }  // namespace
 
 struct HostFusion::Impl {
   HostFusionSettings settings;
   core::ahrs::Ahrs<double> ahrs{};
   InRunCalibration in_run{};
+  HeadingAccuracy accuracy{};
   bool in_run_active{false};  // in-run calibration runs (mode not off, the ahrs estimator)
   bool in_run_holding{false};
   core::thesis::ThesisEstimator<double> thesis{};  // identity min/max: our calibration goes first
@@ -75,7 +42,8 @@ struct HostFusion::Impl {
   Vec3d pending_stored_cal{0, 0, 0};  // the pending field with the stored calibration alone
   std::uint64_t last_imu_us{0};
   std::uint64_t last_mag_us{0};
-  bool have_imu{false}, have_mag{false};
+  std::uint64_t accuracy_mag_us{0};  // the last field sample the accuracy model saw
+  bool have_imu{false}, have_mag{false}, have_accuracy_mag{false};
   DeclinationResult declination{};
 
   void refresh_declination() {
@@ -87,6 +55,8 @@ struct HostFusion::Impl {
                  in_run_active ? settings.in_run_calibration : InRunCalibrationMode::kOff);
     in_run_holding = false;
     ahrs.hold_heading(false);
+    accuracy.reset();
+    have_accuracy_mag = false;
   }
   // Horizontal field strength the heading is measured with (µT; 0 = unknown yet).
   double horizontal_ut() const {
@@ -94,33 +64,24 @@ struct HostFusion::Impl {
     if (st.mag_ref_norm_ut > 0) return st.mag_ref_norm_ut * std::cos(st.mag_ref_dip_rad);
     return 0.0;
   }
-  double heading_sigma_deg(const core::EstimatorOutput<double>& out) const;
+  HeadingAccuracyParts heading_accuracy_parts(const core::EstimatorOutput<double>& out) const;
 };
 
-double HostFusion::Impl::heading_sigma_deg(const core::EstimatorOutput<double>& out) const {
+HeadingAccuracyParts HostFusion::Impl::heading_accuracy_parts(const core::EstimatorOutput<double>& out) const {
   const double est_deg = out.heading_accuracy_rad * kRadToDeg;
-  if (estimator != &ahrs) return est_deg;
-  // The estimator's own figure: the random part it integrates (gyro bias uncertainty, time since
-  // the last field update it used, field noise) plus its fixed systematic floor, which the
-  // calibration's quality replaces here.
-  const double floor_deg = settings.ahrs.mag_heading_floor_deg;
-  const double random2 = std::max(0.0, est_deg * est_deg - (have_mag ? floor_deg * floor_deg : 0.0));
-  const double h = horizontal_ut();
-  double cal_deg = floor_deg;
-  if (!have_mag) {
-    cal_deg = 0.0;
-  } else if (in_run.state() == InRunCalibrationState::kConverged && h > 0) {
-    const double k = is_identity(settings.calibration) ? kResidualToHeading * kInRunAloneFactor : kResidualToHeading;
-    cal_deg = std::max(floor_deg, k * in_run.heading_sigma_rad(h) * kRadToDeg);
-  } else if (is_identity(settings.calibration)) {
-    cal_deg = kUncalibratedHeadingSigmaDeg;
-  } else if (h > 0) {
-    double r = settings.calibration.fit_residual_ut > 0 ? settings.calibration.fit_residual_ut : kStoredResidualUnknownUt;
-    if (minmax_soft_iron(settings.calibration)) r *= kMinMaxResidualFactor;
-    cal_deg = std::max(floor_deg, std::atan2(kResidualToHeading * r, h) * kRadToDeg);
+  if (estimator != &ahrs) {
+    HeadingAccuracyParts p;
+    p.random_deg = p.total_deg = est_deg;
+    return p;
   }
-  double sigma = std::sqrt(random2 + cal_deg * cal_deg);
-  return std::min(sigma, 180.0);
+  HeadingCalibrationQuality cal;
+  cal.stored = !is_identity(settings.calibration);
+  cal.minmax = is_minmax_calibration(settings.calibration);
+  cal.fit_residual_ut = settings.calibration.fit_residual_ut;
+  cal.in_run_converged = in_run.state() == InRunCalibrationState::kConverged;
+  const double h = horizontal_ut();
+  if (cal.in_run_converged && h > 0) cal.in_run_sigma_rad = in_run.heading_sigma_rad(h);
+  return accuracy.state(est_deg, settings.ahrs.mag_heading_floor_deg, have_mag, cal, h);
 }
 
 HostFusion::HostFusion(const HostFusionSettings& settings) : impl_(std::make_unique<Impl>()) {
@@ -132,6 +93,8 @@ HostFusion::HostFusion(const HostFusionSettings& settings) : impl_(std::make_uni
   impl_->ahrs = core::ahrs::Ahrs<double>(settings.ahrs);
   impl_->settings.in_run = settings.in_run;
   impl_->in_run = InRunCalibration(settings.in_run);
+  impl_->settings.accuracy = settings.accuracy;
+  impl_->accuracy = HeadingAccuracy(settings.accuracy);
   if (!set_calibration(settings.calibration).empty()) impl_->settings.calibration = CalibrationModel{};
   impl_->refresh_declination();
   impl_->restart_in_run();
@@ -170,6 +133,7 @@ void HostFusion::feed_imu(std::uint64_t time_us, const Vec3d& acc_m_s2, const Ve
     return;
   }
   ++m.counters.imu_samples;
+  const double imu_dt_s = m.have_imu ? (double(time_us) - double(m.last_imu_us)) * 1e-6 : 0.0;
   m.have_imu = true;
   m.last_imu_us = time_us;
   core::EstimatorInput<double> in{};
@@ -179,6 +143,18 @@ void HostFusion::feed_imu(std::uint64_t time_us, const Vec3d& acc_m_s2, const Ve
   const bool mag_now = m.pending_mag.valid;
   m.pending_mag.valid = false;  // each field sample is used once
   m.estimator->update(in);
+  if (m.estimator == &m.ahrs) {
+    m.accuracy.on_gyro(imu_dt_s, gyro_rad_s);
+    if (mag_now) {
+      const core::EstimatorOutput<double> o = m.ahrs.output();
+      const double qo[4] = {o.q_body_to_enu.w, o.q_body_to_enu.x, o.q_body_to_enu.y, o.q_body_to_enu.z};
+      const double mag_dt_s = m.have_accuracy_mag ? (double(m.pending_mag.time_us) - double(m.accuracy_mag_us)) * 1e-6 : 0.0;
+      m.have_accuracy_mag = true;
+      m.accuracy_mag_us = m.pending_mag.time_us;
+      const bool accepted = (o.flags & (core::kFlagInitialising | core::kFlagMagDisturbance)) == 0 && !m.in_run_holding;
+      m.accuracy.on_mag(mag_dt_s, m.last_mag_cal, qo, accepted);
+    }
+  }
   if (mag_now && m.in_run_active && (m.ahrs.output().flags & core::kFlagInitialising) == 0) {
     // The field sample meets the gyro's attitude of its instant (the learned latency back).
     core::Quat<double> q = m.ahrs.quat6d();
@@ -237,7 +213,7 @@ HostAttitude HostFusion::attitude() const {
   a.q_body_to_enu[2] = cz * qm[2] + sz * qm[1];
   a.q_body_to_enu[3] = cz * qm[3] + sz * qm[0];
   if (m.in_run_holding) a.host_flags |= kHostHeadingHeld;
-  const double est_acc_deg = m.heading_sigma_deg(out);
+  const double est_acc_deg = m.heading_accuracy_parts(out).total_deg;
   a.heading_accuracy_deg = std::sqrt(est_acc_deg * est_acc_deg +
                                      a.declination_uncertainty_deg * a.declination_uncertainty_deg);
   return a;
@@ -280,6 +256,10 @@ InRunCalibrationStatus HostFusion::in_run_calibration() const {
   if (s.state == InRunCalibrationState::kConverged)
     s.estimate = InRunCalibration::compose(impl_->settings.calibration, impl_->in_run.hard_iron_ut());
   return s;
+}
+
+HeadingAccuracyParts HostFusion::heading_accuracy_parts() const {
+  return impl_->heading_accuracy_parts(impl_->estimator->output());
 }
 
 Vec3d HostFusion::last_mag_calibrated_ut() const { return impl_->last_mag_cal; }

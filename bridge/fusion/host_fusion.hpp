@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "bridge/fusion/calibration_model.hpp"
+#include "bridge/fusion/heading_accuracy.hpp"
 #include "bridge/fusion/in_run_calibration_settings.hpp"
 #include "core/ahrs/ahrs_settings.hpp"
 #include "core/math/euler.hpp"
@@ -58,6 +59,7 @@ struct HostFusionSettings {
   InRunCalibrationMode in_run_calibration{InRunCalibrationMode::kHost};
   core::ahrs::AhrsSettings ahrs{};  // the estimator's parameters (defaults: the project's compass)
   InRunCalibrationSettings in_run{};  // the in-run calibration's parameters
+  HeadingAccuracySettings accuracy{};  // the stated heading accuracy's parameters
 };
 
 // Host-side reasons, separate from the estimator's own flag bits (compass::core::EstimatorFlag).
@@ -123,6 +125,8 @@ class HostFusion {
 
   const HostFusionCounters& counters() const;
   InRunCalibrationStatus in_run_calibration() const;
+  // The parts of the stated heading accuracy (estimator, declination not included).
+  HeadingAccuracyParts heading_accuracy_parts() const;
   // The calibrated samples last fed (for raw_mag "as calibrated").
   Vec3d last_mag_calibrated_ut() const;
 
