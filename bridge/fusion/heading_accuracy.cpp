@@ -47,6 +47,7 @@ HeadingAccuracy::HeadingAccuracy(const HeadingAccuracySettings& settings) : sett
 void HeadingAccuracy::reset() {
   innovation_rad_ = 0;
   rate2_ = 0;
+  misfit2_ = 0;
   have_innovation_ = false;
 }
 
@@ -56,7 +57,8 @@ void HeadingAccuracy::on_gyro(double dt_s, const Vec3d& w) {
   rate2_ += blend(dt_s, settings_.rate_tau_s) * (w2 - rate2_);
 }
 
-void HeadingAccuracy::on_mag(double dt_s, const Vec3d& m, const double q[4], bool accepted) {
+void HeadingAccuracy::on_mag(double dt_s, const Vec3d& m, const double q[4], double ref_norm_ut, double ref_dip_rad,
+                             bool accepted) {
   if (!accepted) return;
   const double w = q[0], x = q[1], y = q[2], z = q[3];
   // The field in the estimated ENU frame; its horizontal direction is magnetic north when the
@@ -64,6 +66,7 @@ void HeadingAccuracy::on_mag(double dt_s, const Vec3d& m, const double q[4], boo
   const double ex = (1 - 2 * (y * y + z * z)) * m[0] + 2 * (x * y - w * z) * m[1] + 2 * (x * z + w * y) * m[2];
   const double ey = 2 * (x * y + w * z) * m[0] + (1 - 2 * (x * x + z * z)) * m[1] + 2 * (y * z - w * x) * m[2];
   if (!(ex * ex + ey * ey > 0) || !std::isfinite(ex) || !std::isfinite(ey)) return;
+  const double ez = 2 * (x * z - w * y) * m[0] + 2 * (y * z + w * x) * m[1] + (1 - 2 * (x * x + y * y)) * m[2];
   const double d = std::atan2(ex, ey);
   if (!have_innovation_) {
     // The first innovation may be the estimator's start: only the low-pass of what follows counts.
@@ -71,6 +74,14 @@ void HeadingAccuracy::on_mag(double dt_s, const Vec3d& m, const double q[4], boo
     innovation_rad_ = 0;
   }
   innovation_rad_ += blend(dt_s, settings_.innovation_tau_s) * (d - innovation_rad_);
+  if (ref_norm_ut > 0) {
+    // Misfit along the field (norm) and across it in the vertical plane (dip); the misfit across
+    // the horizontal field, which turns the heading, is not seen but is of the same kind.
+    const double norm = std::sqrt(ex * ex + ey * ey + ez * ez);
+    const double dip = std::atan2(-ez, std::sqrt(ex * ex + ey * ey));
+    const double dn = norm - ref_norm_ut, dd = ref_norm_ut * (dip - ref_dip_rad);
+    misfit2_ += blend(dt_s, settings_.field_tau_s) * (dn * dn + dd * dd - misfit2_);
+  }
 }
 
 HeadingAccuracyParts HeadingAccuracy::state(double estimator_sigma_deg, double floor_deg, bool have_mag,
@@ -78,17 +89,22 @@ HeadingAccuracyParts HeadingAccuracy::state(double estimator_sigma_deg, double f
   HeadingAccuracyParts p;
   p.innovation_rad = innovation_rad_;
   p.rate_rad_s = std::sqrt(rate2_);
+  p.field_misfit_ut = std::sqrt(misfit2_);
+  p.horizontal_ut = horizontal_ut;
   // The estimator's fixed systematic floor is replaced by the calibration's quality.
   const double random2 =
       std::max(0.0, estimator_sigma_deg * estimator_sigma_deg - (have_mag ? floor_deg * floor_deg : 0.0));
-  p.random_deg = std::sqrt(random2);
+  p.random_deg = settings_.estimator_weight * std::sqrt(random2);
   p.calibration_deg = calibration_heading_sigma_deg(settings_, floor_deg, have_mag, cal, horizontal_ut);
+  p.calibration_unfloored_deg = calibration_heading_sigma_deg(settings_, 0.0, have_mag, cal, horizontal_ut);
   if (have_mag) {
     p.innovation_deg = settings_.innovation_weight * std::fabs(innovation_rad_) * kRadToDeg;
     p.rate_deg = settings_.rate_weight_s * std::sqrt(rate2_) * kRadToDeg;
+    if (horizontal_ut > 0) p.field_deg = std::atan2(settings_.field_weight * p.field_misfit_ut, horizontal_ut) * kRadToDeg;
   }
-  const double total = std::sqrt(random2 + p.calibration_deg * p.calibration_deg +
-                                 p.innovation_deg * p.innovation_deg + p.rate_deg * p.rate_deg);
+  const double total = std::sqrt(p.random_deg * p.random_deg + p.calibration_deg * p.calibration_deg +
+                                 p.innovation_deg * p.innovation_deg + p.rate_deg * p.rate_deg +
+                                 p.field_deg * p.field_deg);
   p.total_deg = std::min(total, 180.0);
   return p;
 }

@@ -34,9 +34,18 @@ struct HeadingAccuracySettings {
   // An in-run estimate with no stored calibration under it has no soft iron: the misfit the
   // hard-iron fit leaves understates the heading error of the soft iron it cannot model.
   double in_run_alone_factor{3.0};
+  // Share of the estimator's own random part kept (its scale-error walk overlaps the rate term).
+  double estimator_weight{1.0};
+  // The terms below are 0 (off) by default: on BROAD's ten trials, chosen by leave-one-out, none
+  // of them predicts the heading error better than the calibration and the estimator's own part
+  // (tests/accuracy/RESULTS.md); they stay for such studies (compass-eval --accuracy).
   // Persistent innovation: time constant of its low-pass (s) and the share of it stated.
   double innovation_tau_s{2.0};
   double innovation_weight{0.0};
+  // Field consistency: time constant of the low-passed squared misfit (s) and the share of the
+  // misfit across the horizontal field, as a fraction of the misfit seen in norm and dip.
+  double field_tau_s{10.0};
+  double field_weight{0.0};
   // Turn rate: time constant of the low-passed |ω|² (s) and the heading error per rad/s (s).
   double rate_tau_s{2.0};
   double rate_weight_s{0.0};
@@ -55,11 +64,15 @@ struct HeadingCalibrationQuality {
 struct HeadingAccuracyParts {
   double random_deg{0};       // the estimator's random part
   double calibration_deg{0};  // the calibration's quality
+  double calibration_unfloored_deg{0};  // the same before the estimator's floor
   double innovation_deg{0};   // the persistent innovation's share
   double rate_deg{0};         // the turn rate's share
+  double field_deg{0};        // the field consistency's share
   double total_deg{0};        // root sum of squares, at most 180
   double innovation_rad{0};   // the low-passed heading innovation (signed)
   double rate_rad_s{0};       // the low-passed turn rate (rms)
+  double field_misfit_ut{0};  // the low-passed field misfit in norm and dip (rms)
+  double horizontal_ut{0};    // the horizontal field the heading is measured with (0 = unknown)
 };
 
 class HeadingAccuracy {
@@ -72,21 +85,24 @@ class HeadingAccuracy {
   // One field sample used by the estimator: the calibrated field (µT, body frame) and the
   // estimate body -> magnetic ENU (w, x, y, z) it meets; `accepted` false while the estimator
   // rejects or holds the field (a disturbance is not the estimate's error).
-  void on_mag(double dt_s, const Vec3d& mag_ut, const double q_body_to_enu[4], bool accepted);
+  // ref_norm_ut, ref_dip_rad: the field the estimator expects (0 = not learned yet).
+  void on_mag(double dt_s, const Vec3d& mag_ut, const double q_body_to_enu[4], double ref_norm_ut, double ref_dip_rad,
+              bool accepted);
 
   // estimator_sigma_deg: the estimator's own 1-sigma (its floor floor_deg included when have_mag).
   HeadingAccuracyParts state(double estimator_sigma_deg, double floor_deg, bool have_mag,
                              const HeadingCalibrationQuality& cal, double horizontal_ut) const;
 
-  // The low-passed innovation (rad, signed) and |ω|² ((rad/s)²).
-  double innovation_rad() const { return innovation_rad_; }
-  double rate2_rad2_s2() const { return rate2_; }
+  // Whether on_mag / on_gyro feed a term that is not off (the caller may skip the work).
+  bool uses_field() const { return settings_.innovation_weight != 0 || settings_.field_weight != 0; }
+  bool uses_rate() const { return settings_.rate_weight_s != 0; }
   const HeadingAccuracySettings& settings() const { return settings_; }
 
  private:
   HeadingAccuracySettings settings_;
   double innovation_rad_{0};
   double rate2_{0};
+  double misfit2_{0};
   bool have_innovation_{false};
 };
 

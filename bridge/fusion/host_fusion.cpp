@@ -144,15 +144,24 @@ void HostFusion::feed_imu(std::uint64_t time_us, const Vec3d& acc_m_s2, const Ve
   m.pending_mag.valid = false;  // each field sample is used once
   m.estimator->update(in);
   if (m.estimator == &m.ahrs) {
-    m.accuracy.on_gyro(imu_dt_s, gyro_rad_s);
-    if (mag_now) {
+    if (m.accuracy.uses_rate()) m.accuracy.on_gyro(imu_dt_s, gyro_rad_s);
+    if (mag_now && m.accuracy.uses_field()) {
+      // The field sample meets the estimate of its own instant (the learned latency back), as the
+      // estimator compares them.
       const core::EstimatorOutput<double> o = m.ahrs.output();
-      const double qo[4] = {o.q_body_to_enu.w, o.q_body_to_enu.x, o.q_body_to_enu.y, o.q_body_to_enu.z};
+      const auto& st = m.ahrs.state();
+      const core::Vec3<double> w = {in.gyro_rad_s.value.x - st.gyro_bias_rad_s.x, in.gyro_rad_s.value.y - st.gyro_bias_rad_s.y,
+                                    in.gyro_rad_s.value.z - st.gyro_bias_rad_s.z};
+      const double lag_s = st.mag_latency_s + (double(time_us) - double(m.pending_mag.time_us)) * 1e-6;
+      using core::math::operator*;
+      const core::Quat<double> q = core::math::normalized(
+          o.q_body_to_enu * core::math::from_rotation_vector(core::Vec3<double>{-lag_s * w.x, -lag_s * w.y, -lag_s * w.z}));
+      const double qo[4] = {q.w, q.x, q.y, q.z};
       const double mag_dt_s = m.have_accuracy_mag ? (double(m.pending_mag.time_us) - double(m.accuracy_mag_us)) * 1e-6 : 0.0;
       m.have_accuracy_mag = true;
       m.accuracy_mag_us = m.pending_mag.time_us;
       const bool accepted = (o.flags & (core::kFlagInitialising | core::kFlagMagDisturbance)) == 0 && !m.in_run_holding;
-      m.accuracy.on_mag(mag_dt_s, m.last_mag_cal, qo, accepted);
+      m.accuracy.on_mag(mag_dt_s, m.last_mag_cal, qo, st.mag_ref_norm_ut, st.mag_ref_dip_rad, accepted);
     }
   }
   if (mag_now && m.in_run_active && (m.ahrs.output().flags & core::kFlagInitialising) == 0) {

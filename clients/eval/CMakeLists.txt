@@ -1,5 +1,5 @@
 # compass-eval: a dispatcher plus one cmd_<name>.cpp per subcommand (picked up automatically).
-add_library(compass_eval_lib STATIC broad_trial.cpp in_run_parameters.cpp)
+add_library(compass_eval_lib STATIC accuracy_parameters.cpp broad_trial.cpp in_run_parameters.cpp)
 target_include_directories(compass_eval_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(compass_eval_lib PUBLIC compass_core_headers compass_fusion ZLIB::ZLIB)
 compass_warnings(compass_eval_lib)

@@ -176,11 +176,13 @@ TrialScore run_trial(compass::core::Estimator<T>& estimator, const BroadTrial& t
   return score;
 }
 
-TrialScore run_host_trial(const BroadTrial& trial, const compass::fusion::InRunCalibrationSettings& in_run) {
+TrialScore run_host_trial(const BroadTrial& trial, const compass::fusion::InRunCalibrationSettings& in_run,
+                          const compass::fusion::HeadingAccuracySettings& accuracy) {
   using compass::fusion::HostFusion;
   compass::fusion::HostFusionSettings settings;
   settings.ahrs = broad_ahrs_settings();
   settings.in_run = in_run;
+  settings.accuracy = accuracy;
   // Calibrated by the dataset's authors and already applied: identity parameters of unknown
   // residual, but not "never calibrated".
   settings.calibration.id = 1;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "bridge/fusion/heading_accuracy.hpp"
 #include "bridge/fusion/in_run_calibration_settings.hpp"
 #include "core/ahrs/ahrs_settings.hpp"
 #include "core/estimator.hpp"
@@ -72,6 +73,7 @@ TrialScore run_trial(compass::core::Estimator<T>& estimator, const BroadTrial& t
 
 // The same through the host fusion as compassd runs it (in-run calibration and heading accuracy
 // included), with the input declared calibrated: BROAD ships calibrated magnetometer data.
-TrialScore run_host_trial(const BroadTrial& trial, const compass::fusion::InRunCalibrationSettings& in_run = {});
+TrialScore run_host_trial(const BroadTrial& trial, const compass::fusion::InRunCalibrationSettings& in_run = {},
+                          const compass::fusion::HeadingAccuracySettings& accuracy = {});
 
 }  // namespace compass::eval

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "accuracy_parameters.hpp"
 #include "broad_trial.hpp"
 #include "in_run_parameters.hpp"
 #include "command_registry.hpp"
@@ -20,9 +21,10 @@
 namespace compass::eval {
 namespace {
 
-TrialScore score_with(std::string_view estimator, const BroadTrial& trial, const fusion::InRunCalibrationSettings& in_run) {
+TrialScore score_with(std::string_view estimator, const BroadTrial& trial, const fusion::InRunCalibrationSettings& in_run,
+                      const fusion::HeadingAccuracySettings& accuracy) {
   using namespace compass::core;
-  if (estimator == "host") return run_host_trial(trial, in_run);
+  if (estimator == "host") return run_host_trial(trial, in_run, accuracy);
   if (estimator == "device") {
     ahrs::Ahrs<float> e(broad_ahrs_settings());
     return run_trial(e, trial);
@@ -48,6 +50,7 @@ struct BroadOptions {
   std::string estimator{"host"};
   std::vector<std::string> files;
   std::vector<std::string> in_run;  // NAME=VALUE
+  std::vector<std::string> accuracy;  // NAME=VALUE
 };
 
 int run_broad(const BroadOptions& o) {
@@ -62,6 +65,14 @@ int run_broad(const BroadOptions& o) {
   for (const std::string& p : o.in_run) {
     std::string why;
     if (!set_in_run_parameter(p, in_run, &why)) {
+      std::fprintf(stderr, "compass-eval broad: %s\n", why.c_str());
+      return 2;
+    }
+  }
+  fusion::HeadingAccuracySettings accuracy;
+  for (const std::string& p : o.accuracy) {
+    std::string why;
+    if (!set_accuracy_parameter(p, accuracy, &why)) {
       std::fprintf(stderr, "compass-eval broad: %s\n", why.c_str());
       return 2;
     }
@@ -81,7 +92,7 @@ int run_broad(const BroadOptions& o) {
       status = 1;
       continue;
     }
-    const TrialScore s = score_with(estimator, trial, in_run);
+    const TrialScore s = score_with(estimator, trial, in_run, accuracy);
     std::printf("%s\n", to_json(trial.name, estimator, s).dump().c_str());
     std::fflush(stdout);
     sum.samples += s.samples;
@@ -115,6 +126,7 @@ std::function<int()> setup_broad(CLI::App& app) {
                  "integration from its static solution; thesis_static: its rotation-matrix solution alone")
       ->capture_default_str();
   app.add_option("--in-run", o->in_run, std::string("host: ") + kInRunParameterHelp);
+  app.add_option("--accuracy", o->accuracy, std::string("host: ") + kAccuracyParameterHelp);
   return [o] { return run_broad(*o); };
 }
 

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command_registry.hpp"
+#include "accuracy_parameters.hpp"
 #include "in_run_parameters.hpp"
 #include "scenario_run.hpp"
 
@@ -31,6 +32,7 @@ struct ScenariosOptions {
   std::string trace_dir;
   std::string in_run{"host"};
   std::vector<std::string> in_run_parameters;  // NAME=VALUE
+  std::vector<std::string> accuracy_parameters;  // NAME=VALUE
   std::vector<std::string> scenarios;
   std::vector<std::string> estimators;
 };
@@ -259,6 +261,15 @@ int run_scenarios(const ScenariosOptions& o) {
     }
   }
 
+  fusion::HeadingAccuracySettings accuracy_settings;
+  for (const std::string& p : o.accuracy_parameters) {
+    std::string why;
+    if (!set_accuracy_parameter(p, accuracy_settings, &why)) {
+      std::fprintf(stderr, "compass-eval scenarios: %s\n", why.c_str());
+      return 2;
+    }
+  }
+
   if (!o.json) print_table_header();
   ReferenceRuns references(in_run, in_run_settings);
   std::vector<std::vector<Row>> rows(estimators.size());
@@ -273,6 +284,7 @@ int run_scenarios(const ScenariosOptions& o) {
     ro.seed = seed;
     ro.in_run_calibration = in_run;
     ro.in_run_settings = in_run_settings;
+    ro.accuracy_settings = accuracy_settings;
     if (!run_scenario(*s, ro, estimators, traces, error)) {
       std::fprintf(stderr, "compass-eval scenarios: %s\n", error.c_str());
       status = 1;
@@ -331,6 +343,7 @@ std::function<int()> setup_scenarios(CLI::App& app) {
                  "setting; default host, compassd's default)")
       ->capture_default_str();
   app.add_option("--in-run", o->in_run_parameters, std::string("host: ") + kInRunParameterHelp);
+  app.add_option("--accuracy", o->accuracy_parameters, std::string("host: ") + kAccuracyParameterHelp);
   app.add_flag("--list", o->list, "print the scenarios' names and descriptions, run nothing");
   return [o] { return run_scenarios(*o); };
 }

@@ -101,6 +101,7 @@ bool run_scenario(const sim::Scenario& s, const ScenarioRunOptions& o,
     fs.location.source = fusion::DeclinationSource::kNone;  // scored in magnetic north
     fs.in_run_calibration = o.in_run_calibration;
     fs.in_run = o.in_run_settings;
+    fs.accuracy = o.accuracy_settings;
     fusions.emplace_back(fs);
     const auto why = fusions.back().set_calibration(calibration);
     if (!why.empty()) {

@@ -33,6 +33,7 @@ struct ScenarioRunOptions {
   bool with_scene{true};   // false: the same run (unit, motion, noise) without its magnets and iron
   fusion::InRunCalibrationMode in_run_calibration{fusion::HostFusionSettings{}.in_run_calibration};  // compassd's default
   fusion::InRunCalibrationSettings in_run_settings{};  // the frozen parameters unless a study sets them
+  fusion::HeadingAccuracySettings accuracy_settings{};  // the same for the stated heading accuracy
 };
 
 // Runs `s` once and feeds every estimator of `estimators` (one trace each, in that order). The
