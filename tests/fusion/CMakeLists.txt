@@ -1,5 +1,6 @@
 compass_gtest(NAME test_calibration_model SOURCES test_calibration_model.cpp LIBS compass_fusion LABELS unit)
 compass_gtest(NAME test_host_fusion SOURCES test_host_fusion.cpp LIBS compass_fusion LABELS unit)
+compass_gtest(NAME test_heading_accuracy SOURCES test_heading_accuracy.cpp LIBS compass_fusion LABELS unit)
 compass_gtest(NAME test_thermal_fit SOURCES test_thermal_fit.cpp LIBS compass_fusion LABELS unit)
 compass_gtest(NAME test_mag_fit SOURCES test_mag_fit.cpp LIBS compass_fusion LABELS unit)
 compass_gtest(NAME test_alignment SOURCES test_alignment.cpp LIBS compass_fusion LABELS unit)
