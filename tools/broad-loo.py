@@ -8,8 +8,11 @@ the lowest mean total RMSE on the other trials, or with --objective coverage by 
 of heading_within_1sigma from 0.70 there.
 
     tools/broad-loo.py BUILD_BIN_DIR NAME V1,V2,... TRIAL.csv.gz... [--fixed NAME=VALUE ...]
-                       [--objective rmse|coverage]
+                       [--also NAME=V1,V2,... ...] [--objective rmse|coverage]
+
+--also adds a parameter chosen jointly with the first (every combination is run).
 """
+import itertools
 import json
 import subprocess
 import sys
@@ -41,11 +44,20 @@ def main():
         del argv[i:i + 2]
     if len(argv) < 4 or objective not in ("rmse", "coverage"):
         sys.exit(__doc__)
-    bin_dir, name, values = argv[0], argv[1], [float(v) for v in argv[2].split(",")]
+    bin_dir = argv[0]
+    dims = [(argv[1], [float(v) for v in argv[2].split(",")])]
     rest = argv[3:]
+    flags = ("--fixed", "--also")
     fixed = [rest[i + 1] for i, a in enumerate(rest) if a == "--fixed"]
-    trials = [a for i, a in enumerate(rest) if a != "--fixed" and (i == 0 or rest[i - 1] != "--fixed")]
-    grid = {v: run(bin_dir + "/compass-eval", trials, fixed + [f"{name}={v}"]) for v in values}
+    for i, a in enumerate(rest):
+        if a == "--also":
+            n, vs = rest[i + 1].split("=", 1)
+            dims.append((n, [float(v) for v in vs.split(",")]))
+    trials = [a for i, a in enumerate(rest) if a not in flags and (i == 0 or rest[i - 1] not in flags)]
+    name = "+".join(n for n, _ in dims)
+    values = list(itertools.product(*(vs for _, vs in dims)))
+    grid = {v: run(bin_dir + "/compass-eval", trials, fixed + [f"{n}={x}" for (n, _), x in zip(dims, v)])
+            for v in values}
     names = sorted(next(iter(grid.values())).keys())
 
     def cost(r):
@@ -53,7 +65,8 @@ def main():
             return abs(r["heading_within_1sigma"] - COVERAGE_TARGET)
         return r["total_rmse_deg"]
 
-    print(f"{name}: " + "  ".join(f"{v:g}: {sum(cost(g[t]) for t in names) / len(names):.3f}"
+    label = lambda v: "/".join(f"{x:g}" for x in v)
+    print(f"{name}: " + "  ".join(f"{label(v)}: {sum(cost(g[t]) for t in names) / len(names):.3f}"
                                  for v, g in grid.items()) + f"  (mean {objective} cost over all trials)")
     held = []
     for t in names:
@@ -61,11 +74,11 @@ def main():
         best = min(values, key=lambda v: sum(cost(grid[v][u]) for u in others))
         r = grid[best][t]
         held.append(r)
-        print(f"{t:45s} chosen {best:<6g} total {r['total_rmse_deg']:.3f} heading {r['heading_rmse_deg']:.3f} "
+        print(f"{t:45s} chosen {label(best):<10s} total {r['total_rmse_deg']:.3f} heading {r['heading_rmse_deg']:.3f} "
               f"within_1sigma {r['heading_within_1sigma']:.2f}")
     n = len(held)
     in_band = sum(1 for r in held if 0.55 <= r["heading_within_1sigma"] <= 0.85)
-    print(f"{'leave-one-out mean':45s}        total {sum(r['total_rmse_deg'] for r in held) / n:.3f} "
+    print(f"{'leave-one-out mean':45s}            total {sum(r['total_rmse_deg'] for r in held) / n:.3f} "
           f"heading {sum(r['heading_rmse_deg'] for r in held) / n:.3f} "
           f"within_1sigma {sum(r['heading_within_1sigma'] for r in held) / n:.2f} "
           f"(|x - {COVERAGE_TARGET:.2f}| {sum(abs(r['heading_within_1sigma'] - COVERAGE_TARGET) for r in held) / n:.3f}, "
