@@ -96,11 +96,11 @@ HeadingAccuracyParts HeadingAccuracy::state(double estimator_sigma_deg, double f
       std::max(0.0, estimator_sigma_deg * estimator_sigma_deg - (have_mag ? floor_deg * floor_deg : 0.0));
   p.random_deg = settings_.estimator_weight * std::sqrt(random2);
   p.calibration_deg = calibration_heading_sigma_deg(settings_, floor_deg, have_mag, cal, horizontal_ut);
-  p.calibration_unfloored_deg = calibration_heading_sigma_deg(settings_, 0.0, have_mag, cal, horizontal_ut);
   if (have_mag) {
     p.innovation_deg = settings_.innovation_weight * std::fabs(innovation_rad_) * kRadToDeg;
-    p.rate_deg = settings_.rate_weight_s * std::sqrt(rate2_) * kRadToDeg;
-    if (horizontal_ut > 0) p.field_deg = std::atan2(settings_.field_weight * p.field_misfit_ut, horizontal_ut) * kRadToDeg;
+    p.rate_deg = settings_.rate_weight_s * p.rate_rad_s * kRadToDeg;
+    if (settings_.field_weight != 0 && horizontal_ut > 0)
+      p.field_deg = std::atan2(settings_.field_weight * p.field_misfit_ut, horizontal_ut) * kRadToDeg;
   }
   const double total = std::sqrt(p.random_deg * p.random_deg + p.calibration_deg * p.calibration_deg +
                                  p.innovation_deg * p.innovation_deg + p.rate_deg * p.rate_deg +

@@ -64,7 +64,6 @@ struct HeadingCalibrationQuality {
 struct HeadingAccuracyParts {
   double random_deg{0};       // the estimator's random part
   double calibration_deg{0};  // the calibration's quality
-  double calibration_unfloored_deg{0};  // the same before the estimator's floor
   double innovation_deg{0};   // the persistent innovation's share
   double rate_deg{0};         // the turn rate's share
   double field_deg{0};        // the field consistency's share
