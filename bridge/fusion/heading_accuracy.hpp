@@ -7,9 +7,10 @@
 //    converges), min/max or ellipsoid and its residual, the in-run estimate's misfit;
 //  - what the filter observes going wrong while it runs: the persistent part of the field's
 //    heading innovation (the heading the magnetometer gives in the estimated frame, low-passed so
-//    its noise averages out: a disagreement the filter has not removed yet) and the turn rate
-//    (gyro scale and timing errors, and the field's lag behind the gyro, grow with |ω|; the field
-//    pulls the heading back only over tau_mag, so the innovation sees little of it).
+//    its noise averages out: a disagreement the filter has not removed yet), the field's misfit in
+//    norm and dip (a misfit across the horizontal field, which turns the heading, is of the same
+//    kind) and the turn rate (gyro scale and timing errors grow with |ω|; the field pulls the
+//    heading back only over tau_mag). These are off by default, see below.
 #pragma once
 
 #include <cstdint>
@@ -29,12 +30,16 @@ struct HeadingAccuracySettings {
   double minmax_residual_factor{2.0};
   // The heading error a field misfit of r µT leaves, as a fraction of r / H: the heading follows
   // the field over many attitudes (tau_mag), and only the misfit across the horizontal field turns
-  // it.
+  // it. Frozen at 0.3 by leave-one-out on BROAD's stated-1-sigma coverage (0.3 in six of ten folds,
+  // 0.4 in three; each fold chose without its own trial).
   double residual_to_heading{0.3};
   // An in-run estimate with no stored calibration under it has no soft iron: the misfit the
-  // hard-iron fit leaves understates the heading error of the soft iron it cannot model.
+  // hard-iron fit leaves understates the heading error of the soft iron it cannot model. Frozen at 3
+  // on the uncalibrated simulator scenarios (3 seeds each: converged 1-sigma coverage 0.67..0.80;
+  // 2 gave 0.44..0.69, 5 gave 0.89..1.00).
   double in_run_alone_factor{3.0};
   // Share of the estimator's own random part kept (its scale-error walk overlaps the rate term).
+  // Kept whole: leave-one-out on BROAD over 0.6..1.2 chose 1 in most folds.
   double estimator_weight{1.0};
   // The terms below are 0 (off) by default: on BROAD's ten trials, chosen by leave-one-out, none
   // of them predicts the heading error better than the calibration and the estimator's own part
