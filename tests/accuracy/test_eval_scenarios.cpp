@@ -153,6 +153,23 @@ TEST(EvalScenarios, RejectsUnknownNamesAndPrintsATableWithoutJson) {
   EXPECT_EQ(t.out.find('{'), std::string::npos) << "a table, not JSON";
 }
 
+TEST(EvalScenarios, AccuracyParametersChangeTheClaimNotTheEstimate) {
+  EXPECT_EQ(run_scenarios("--scenario reference --accuracy nosuch=1 2>/dev/null").status, 2);
+  EXPECT_EQ(run_scenarios("--scenario reference --accuracy rate_weight_s=-1 2>/dev/null").status, 2);
+  EXPECT_EQ(run_scenarios("--scenario reference --accuracy rate_weight_s= 2>/dev/null").status, 2);
+  const ScenariosRun a = run_scenarios("--json --scenario attached_4cm --estimator host");
+  const ScenariosRun b = run_scenarios("--json --scenario attached_4cm --estimator host --accuracy rate_weight_s=0.05");
+  ASSERT_EQ(a.status, 0);
+  ASSERT_EQ(b.status, 0);
+  ASSERT_EQ(a.rows.size(), 1u);
+  ASSERT_EQ(b.rows.size(), 1u);
+  EXPECT_EQ(a.rows[0].at("heading_rmse_deg"), b.rows[0].at("heading_rmse_deg"));
+  const double before = a.rows[0].at("heading_within_1sigma").get<double>();
+  const double after = b.rows[0].at("heading_within_1sigma").get<double>();
+  EXPECT_LT(before, 0.99);
+  EXPECT_GT(after, before);  // a wider claim covers more of the same error
+}
+
 TEST(EvalScenarios, TraceDirHoldsEverySample) {
   char dir[] = "/tmp/compass-eval-trace-XXXXXX";
   ASSERT_NE(::mkdtemp(dir), nullptr);
