@@ -8,7 +8,8 @@ add_library(compass_service_base STATIC
   clock_model.cpp
   systemd_notify.cpp
   tty_open.cpp
-  link.cpp)
+  link.cpp
+  tty_reader.cpp)
 compass_warnings(compass_service_base)
 target_include_directories(compass_service_base PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(compass_service_base PUBLIC BOOST_ASIO_NO_DEPRECATED)

@@ -19,7 +19,8 @@ std::shared_ptr<Link> Link::create(asio::io_context& io, LinkSettings settings, 
 }
 
 Link::Link(asio::io_context& io, LinkSettings settings, Callbacks callbacks)
-    : io_(io), s_(std::move(settings)), cb_(std::move(callbacks)), retry_timer_(io), connect_timer_(io),
+    : io_(io), s_(std::move(settings)), cb_(std::move(callbacks)), tty_reader_(asio::use_service<TtyReader>(io)),
+      retry_timer_(io), connect_timer_(io),
       read_buf_(4096), backoff_(s_.backoff_initial) {}
 
 void Link::start() {
@@ -108,31 +109,40 @@ void Link::on_opened() {
 void Link::read_more() {
   auto self = shared_from_this();
   const std::uint64_t gen = generation_;
-  auto handler = [this, self, gen](const boost::system::error_code& ec, std::size_t n) {
-    if (gen != generation_ || stopped_) return;
-    on_read(ec, n);
-  };
   if (tty_) {
-    tty_->async_read_some(asio::buffer(read_buf_), handler);
+    // Read for as long as it is open (close_streams ends it); the reader reads only when there are bytes.
+    if (tty_read_token_ != 0) return;
+    boost::system::error_code ec;
+    tty_read_token_ = tty_reader_.add(
+        tty_->native_handle(),
+        [this, self, gen](const boost::system::error_code& e, std::span<const std::uint8_t> bytes, std::int64_t now) {
+          if (gen != generation_ || stopped_) return;
+          if (e) tty_read_token_ = 0;  // the reader has let the fd go
+          on_read(e, bytes, now);
+        },
+        ec);
+    if (tty_read_token_ == 0) fail("watch for reading: " + ec.message());
   } else if (tcp_) {
-    tcp_->async_read_some(asio::buffer(read_buf_), handler);
+    tcp_->async_read_some(asio::buffer(read_buf_), [this, self, gen](const boost::system::error_code& ec, std::size_t n) {
+      if (gen != generation_ || stopped_) return;
+      on_read(ec, std::span<const std::uint8_t>(read_buf_.data(), n), realtime_ns());
+      if (!ec && !stopped_ && open_) read_more();
+    });
   }
 }
 
-void Link::on_read(const boost::system::error_code& ec, std::size_t n) {
+void Link::on_read(const boost::system::error_code& ec, std::span<const std::uint8_t> bytes, std::int64_t host_ns) {
   if (ec) {
     // EOF (device or peer closed), EIO (pty master gone, USB unplugged), ENXIO, ECONNRESET, …
     fail(ec == asio::error::eof ? std::string("end of file") : ec.message());
     return;
   }
-  const std::int64_t now = realtime_ns();
-  counters_.bytes_in += n;
-  if (n > 0) {
+  counters_.bytes_in += bytes.size();
+  if (!bytes.empty()) {
     if (!got_bytes_since_open_) backoff_ = s_.backoff_initial;  // the device is really back
     got_bytes_since_open_ = true;
   }
-  if (cb_.bytes) cb_.bytes(std::span<const std::uint8_t>(read_buf_.data(), n), now);
-  if (!stopped_ && open_) read_more();
+  if (cb_.bytes) cb_.bytes(bytes, host_ns);
 }
 
 bool Link::write(std::vector<std::uint8_t> bytes) {
@@ -195,6 +205,10 @@ void Link::close_streams() {
   write_queue_.clear();
   queued_bytes_ = 0;
   boost::system::error_code ignored;
+  if (tty_read_token_ != 0) {
+    tty_reader_.remove(tty_read_token_);  // before the fd closes: its number may be reused at once
+    tty_read_token_ = 0;
+  }
   if (tty_) {
     tty_->close(ignored);
     tty_.reset();

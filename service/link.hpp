@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "service/config.hpp"
+#include "service/tty_reader.hpp"
 
 namespace compass::service {
 
@@ -72,7 +73,7 @@ class Link : public std::enable_shared_from_this<Link> {
   void open_tcp();
   void on_opened();
   void read_more();
-  void on_read(const boost::system::error_code& ec, std::size_t n);
+  void on_read(const boost::system::error_code& ec, std::span<const std::uint8_t> bytes, std::int64_t host_ns);
   void write_next();
   void fail(const std::string& reason);
   void open_failed(const std::string& reason);
@@ -82,7 +83,9 @@ class Link : public std::enable_shared_from_this<Link> {
   boost::asio::io_context& io_;
   LinkSettings s_;
   Callbacks cb_;
-  std::optional<boost::asio::posix::stream_descriptor> tty_;
+  std::optional<boost::asio::posix::stream_descriptor> tty_;  // written through Asio, read by tty_reader_
+  TtyReader& tty_reader_;
+  std::uint64_t tty_read_token_ = 0;  // the tty's registration with tty_reader_, 0: none
   std::optional<boost::asio::ip::tcp::socket> tcp_;
   std::optional<boost::asio::ip::tcp::resolver> resolver_;
   boost::asio::steady_timer retry_timer_;

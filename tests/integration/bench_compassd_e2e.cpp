@@ -10,7 +10,8 @@
 // The baseline, measured in the same row before the daemon: the same byte streams read, decoded,
 // mapped to samples and published by a bare loop (this program with --baseline-publisher: no
 // sessions, no clock model, no host fusion, no status), its CPU and latency as baseline_*.
-// Printed, never asserted.
+// Printed, never asserted. COMPASSD=PATH measures another compassd build (e.g. an older one) with
+// the same load generator, baseline and subscriber.
 // BM_SecurityCost: the same for 8 devices (load generator too), plain against DDS Security
 // (compass-pki identities).
 #include <benchmark/benchmark.h>
@@ -174,7 +175,9 @@ void BM_EndToEnd(benchmark::State& state) {
       return;
     }
     const std::string host = "bench" + std::to_string(getpid()) + "n" + std::to_string(devices);
-    ChildProcess daemon({kBin + "/compassd", "--simulate", std::to_string(devices), "--sim-arg=--load-generator",
+    const char* other = std::getenv("COMPASSD");
+    ChildProcess daemon({other && *other ? std::string(other) : kBin + "/compassd", "--simulate", std::to_string(devices),
+                         "--sim-arg=--load-generator",
                          "--hostname", host, "--log-level", "warn"},
                         dir + "/compassd.out", dir + "/compassd.err", {{"CYCLONEDDS_URI", kLoopback}});
     const auto give_up = std::chrono::steady_clock::now() + 60s;

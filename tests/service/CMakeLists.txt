@@ -1,6 +1,7 @@
 compass_gtest(NAME test_service_config SOURCES test_config.cpp LIBS compass_service_base LABELS unit)
 compass_gtest(NAME test_clock_model SOURCES test_clock_model.cpp LIBS compass_service_base LABELS unit)
 compass_gtest(NAME test_link SOURCES test_link.cpp LIBS compass_service_base util LABELS unit)
+compass_gtest(NAME test_tty_reader SOURCES test_tty_reader.cpp LIBS compass_service_base util LABELS unit)
 compass_gtest(NAME test_systemd_notify SOURCES test_systemd_notify.cpp LIBS compass_service_base LABELS unit)
 compass_gtest(NAME test_capture SOURCES test_capture.cpp LIBS compass_capture LABELS unit)
 compass_gtest(NAME test_device_session SOURCES test_device_session.cpp LIBS compass_session util LABELS unit)

@@ -1,0 +1,93 @@
+#include "service/tty_reader.hpp"
+
+#include <sys/epoll.h>
+#include <unistd.h>
+
+#include <cerrno>
+
+#include "bridge/realtime_clock.hpp"
+
+namespace compass::service {
+
+namespace asio = boost::asio;
+
+asio::execution_context::id TtyReader::id;
+
+TtyReader::TtyReader(asio::execution_context& context) : asio::execution_context::service(context), buf_(4096) {}
+
+TtyReader::~TtyReader() { shutdown(); }
+
+void TtyReader::shutdown() {
+  entries_.clear();  // the handlers hold their links
+  if (epoll_desc_) {
+    boost::system::error_code ignored;
+    epoll_desc_->close(ignored);  // closes epoll_fd_
+    epoll_desc_.reset();
+  } else if (epoll_fd_ >= 0) {
+    ::close(epoll_fd_);
+  }
+  epoll_fd_ = -1;
+}
+
+std::uint64_t TtyReader::add(int fd, Handler handler, boost::system::error_code& ec) {
+  ec.clear();
+  if (epoll_fd_ < 0) {
+    epoll_fd_ = ::epoll_create1(EPOLL_CLOEXEC);
+    if (epoll_fd_ < 0) {
+      ec.assign(errno, boost::system::system_category());
+      return 0;
+    }
+    // The io_context is the one this service belongs to.
+    epoll_desc_.emplace(static_cast<asio::io_context&>(context()), epoll_fd_);
+  }
+  const std::uint64_t token = next_token_++;
+  epoll_event ev{};
+  ev.events = EPOLLIN;  // level-triggered: bytes left after a full buffer are read next round
+  ev.data.u64 = token;
+  if (::epoll_ctl(epoll_fd_, EPOLL_CTL_ADD, fd, &ev) != 0) {
+    ec.assign(errno, boost::system::system_category());
+    return 0;
+  }
+  entries_.emplace(token, Entry{fd, std::make_shared<Handler>(std::move(handler))});
+  arm();
+  return token;
+}
+
+void TtyReader::remove(std::uint64_t token) {
+  const auto it = entries_.find(token);
+  if (it == entries_.end()) return;
+  ::epoll_ctl(epoll_fd_, EPOLL_CTL_DEL, it->second.fd, nullptr);
+  entries_.erase(it);
+}
+
+void TtyReader::arm() {
+  if (armed_ || !epoll_desc_) return;
+  armed_ = true;
+  epoll_desc_->async_wait(asio::posix::stream_descriptor::wait_read, [this](const boost::system::error_code& ec) {
+    armed_ = false;
+    if (ec) return;  // shut down
+    on_ready();
+    if (!entries_.empty()) arm();
+  });
+}
+
+void TtyReader::on_ready() {
+  epoll_event events[64];
+  const int n = ::epoll_wait(epoll_fd_, events, 64, 0);
+  for (int k = 0; k < n; ++k) {
+    // A handler may remove (or add) any entry: look each one up afresh.
+    auto it = entries_.find(events[k].data.u64);
+    if (it == entries_.end()) continue;
+    const ssize_t got = ::read(it->second.fd, buf_.data(), buf_.size());
+    if (got < 0 && (errno == EAGAIN || errno == EINTR)) continue;
+    boost::system::error_code ec;
+    if (got == 0) ec = asio::error::eof;
+    if (got < 0) ec.assign(errno, boost::system::system_category());
+    const std::int64_t now = bridge::realtime_ns();
+    const std::shared_ptr<Handler> handler = it->second.handler;  // outlives a remove() from inside it
+    if (ec) remove(events[k].data.u64);
+    (*handler)(ec, std::span<const std::uint8_t>(buf_.data(), got > 0 ? static_cast<std::size_t>(got) : 0), now);
+  }
+}
+
+}  // namespace compass::service
