@@ -13,7 +13,11 @@ namespace asio = boost::asio;
 
 asio::execution_context::id TtyReader::id;
 
-TtyReader::TtyReader(asio::execution_context& context) : asio::execution_context::service(context), buf_(4096) {}
+TtyReader::TtyReader(asio::execution_context& context) : asio::execution_context::service(context), buf_(4096) {
+  // Made here, so Asio's descriptor service is registered before this one and shut down after it.
+  epoll_fd_ = ::epoll_create1(EPOLL_CLOEXEC);
+  if (epoll_fd_ >= 0) epoll_desc_.emplace(static_cast<asio::io_context&>(context), epoll_fd_);
+}
 
 TtyReader::~TtyReader() { shutdown(); }
 
@@ -23,8 +27,6 @@ void TtyReader::shutdown() {
     boost::system::error_code ignored;
     epoll_desc_->close(ignored);  // closes epoll_fd_
     epoll_desc_.reset();
-  } else if (epoll_fd_ >= 0) {
-    ::close(epoll_fd_);
   }
   epoll_fd_ = -1;
 }
@@ -32,13 +34,8 @@ void TtyReader::shutdown() {
 std::uint64_t TtyReader::add(int fd, Handler handler, boost::system::error_code& ec) {
   ec.clear();
   if (epoll_fd_ < 0) {
-    epoll_fd_ = ::epoll_create1(EPOLL_CLOEXEC);
-    if (epoll_fd_ < 0) {
-      ec.assign(errno, boost::system::system_category());
-      return 0;
-    }
-    // The io_context is the one this service belongs to.
-    epoll_desc_.emplace(static_cast<asio::io_context&>(context()), epoll_fd_);
+    ec = asio::error::bad_descriptor;  // epoll_create1 failed (out of file descriptors)
+    return 0;
   }
   const std::uint64_t token = next_token_++;
   epoll_event ev{};
@@ -72,8 +69,8 @@ void TtyReader::arm() {
 }
 
 void TtyReader::on_ready() {
-  epoll_event events[64];
-  const int n = ::epoll_wait(epoll_fd_, events, 64, 0);
+  epoll_event events[256];  // ttys left over are ready again at once (level-triggered)
+  const int n = ::epoll_wait(epoll_fd_, events, 256, 0);
   for (int k = 0; k < n; ++k) {
     // A handler may remove (or add) any entry: look each one up afresh.
     auto it = entries_.find(events[k].data.u64);
