@@ -96,6 +96,11 @@ class SampleMapper {
 
   // Copies the device's newest STATUS and firmware version into a DeviceStatus.
   void fill_status(compass_msg_DeviceStatus& status) const;
+  // Whether the device's newest STATUS says it runs its own calibration (false before any STATUS):
+  // asked after every magnetometer sample, so without building a DeviceStatus.
+  bool device_collecting() const {
+    return status_ && status_->status.calibration_state == protocol::CalibrationState::kCollecting;
+  }
 
   // The compass/calibration sample again, once a STATUS has changed the state of the model in use
   // (LOADED after CALIBRATION_STORE, say); empty when nothing changed since the last call.

@@ -227,12 +227,6 @@ std::optional<protocol::CalibrationModel> DevicePipeline::model_to_restore_befor
   return stored_calibration_;
 }
 
-bool DevicePipeline::device_collecting() const {
-  compass_msg_DeviceStatus st{};
-  mapper_.fill_status(st);
-  return st.calibration_state == compass_msg_COLLECTING;
-}
-
 // After each magnetometer sample: a change of state is logged once; in mode "device" a newly
 // converged estimate goes to the device (SET_CALIBRATION, never SAVE_PARAMS), at most once per
 // interval, not while the device runs its own calibration, and only on a streaming link.
@@ -245,7 +239,7 @@ void DevicePipeline::check_in_run_calibration() {
   }
   if (settings_.device.in_run_calibration != InRunCalibration::kDevice || !session_) return;
   if (st.state != fusion::InRunCalibrationState::kConverged || session_->state() != LinkState::kStreaming) return;
-  if (device_collecting()) return;
+  if (mapper_.device_collecting()) return;
   // An estimate is a whole model (gyro and accelerometer terms included, taken from the stored
   // one): without the device's own CALIBRATION host fusion's model is not the device's, and
   // sending it would replace the device's other terms until it reboots.

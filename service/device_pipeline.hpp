@@ -92,7 +92,6 @@ class DevicePipeline : public SessionSink {
   void publish_host_attitude(const compass_msg_RawImu& imu, std::int64_t host_ns);
   void log_new_errors();
   void check_in_run_calibration();
-  bool device_collecting() const;
   std::vector<std::string> restart_fusion(const fusion::CalibrationModel& model);
 
   PipelineSettings settings_;

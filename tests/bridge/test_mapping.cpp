@@ -247,13 +247,17 @@ TEST(Mapping, CalibrationTopicCarriesTheStateOfItsModel) {
     p.one<bridge::CommandAnswer>(Ack{7, MessageType::kSetCalibration, ResultCode::kOk}, t, kHeaderFlagReply);
   };
   EXPECT_EQ(calibration(42, 2).state, compass_msg_LOADED) << "at boot: the stored model";
+  EXPECT_FALSE(p.mapper_.device_collecting()) << "no STATUS yet";
   status(CalibrationState::kLoaded, 3);
   EXPECT_FALSE(p.mapper_.take_calibration_update());
+  EXPECT_FALSE(p.mapper_.device_collecting());
 
   status(CalibrationState::kCollecting, 4);  // a run on the device
   EXPECT_FALSE(p.mapper_.take_calibration_update()) << "the model in use has not changed";
+  EXPECT_TRUE(p.mapper_.device_collecting());
   EXPECT_EQ(calibration(43, 5).state, compass_msg_FITTED);
   status(CalibrationState::kFitted, 6);
+  EXPECT_FALSE(p.mapper_.device_collecting());
   EXPECT_FALSE(p.mapper_.take_calibration_update());
   status(CalibrationState::kLoaded, 7);  // CALIBRATION_STORE
   const auto stored = p.mapper_.take_calibration_update();
