@@ -6,7 +6,9 @@
 // device timestamp mapped to host time by compassd's clock model), p50/p99 over a 5 s window of
 // RAW_IMU samples; and minus host_receive_time_ns (compassd's own share). CPU: utime+stime of the
 // process over the window / wall time (1.0 = one core). frames_lost: what the daemon's decoders
-// counted missing over the window (DeviceStatus, published once a second).
+// counted missing over the window (DeviceStatus, published once a second). imu_samples_per_s counts
+// what arrived in the window, a backlog of the seconds before included; imu_made_in_window_per_s
+// only the samples stamped (sample_time_ns) inside it, so a daemon that falls behind shows there.
 // The baseline, measured in the same row before the daemon: the same byte streams read, decoded,
 // mapped to samples and published by a bare loop (this program with --baseline-publisher: no
 // sessions, no clock model, no host fusion, no status), its CPU and latency as baseline_*.
@@ -89,8 +91,8 @@ std::uint64_t frames_lost(const Subscriber& sub, const std::string& host) {
 }
 
 struct Window {
-  double wall_s = 0, cpu_cores = 0, loadgen_cpu_cores = 0, imu_per_s = 0, e2e_p50_ms = 0, e2e_p99_ms = 0,
-         to_sub_p50_ms = 0, to_sub_p99_ms = 0;
+  double wall_s = 0, cpu_cores = 0, loadgen_cpu_cores = 0, imu_per_s = 0, imu_made_per_s = 0, e2e_p50_ms = 0,
+         e2e_p99_ms = 0, to_sub_p50_ms = 0, to_sub_p99_ms = 0;
 };
 
 // Waits until every device of `host` delivers RAW_IMU samples, lets them settle, then measures
@@ -114,23 +116,28 @@ std::optional<Window> measure(Subscriber& sub, const std::string& host, int devi
   for (auto& [id, v] : sub.imus) v.clear();
   const double cpu0 = cpu_seconds(measured), gen0 = loadgen > 0 ? cpu_seconds(loadgen) : 0.0;
   const auto t0 = std::chrono::steady_clock::now();
+  const std::int64_t made_from_ns = realtime_ns();
   while (std::chrono::steady_clock::now() - t0 < 5s) {
     sub.poll();
     std::this_thread::sleep_for(200us);
   }
+  const std::int64_t made_to_ns = realtime_ns();
   Window w;
   w.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   w.cpu_cores = (cpu_seconds(measured) - cpu0) / w.wall_s;
   w.loadgen_cpu_cores = loadgen > 0 ? (cpu_seconds(loadgen) - gen0) / w.wall_s : 0.0;
   std::vector<double> e2e_ms, to_sub_ms;
+  std::size_t made_in_window = 0;
   for (const auto& [id, v] : sub.imus) {
     if (id.rfind(host + "/", 0) != 0) continue;  // another run's devices
     for (const auto& r : v) {
+      made_in_window += r.sample.sample_time_ns >= made_from_ns && r.sample.sample_time_ns < made_to_ns;
       e2e_ms.push_back(static_cast<double>(r.received_ns - r.sample.sample_time_ns) * 1e-6);
       to_sub_ms.push_back(static_cast<double>(r.received_ns - r.sample.host_receive_time_ns) * 1e-6);
     }
   }
   w.imu_per_s = static_cast<double>(to_sub_ms.size()) / w.wall_s;
+  w.imu_made_per_s = static_cast<double>(made_in_window) / w.wall_s;
   w.e2e_p50_ms = percentile(e2e_ms, 0.5);
   w.e2e_p99_ms = percentile(e2e_ms, 0.99);
   w.to_sub_p50_ms = percentile(to_sub_ms, 0.5);
@@ -208,6 +215,7 @@ void BM_EndToEnd(benchmark::State& state) {
     state.SetIterationTime(w->wall_s);
     state.counters["devices"] = devices;
     state.counters["imu_samples_per_s"] = w->imu_per_s;
+    state.counters["imu_made_in_window_per_s"] = w->imu_made_per_s;
     state.counters["expected_per_s"] = 224.2 * devices;
     state.counters["e2e_p50_ms"] = w->e2e_p50_ms;
     state.counters["e2e_p99_ms"] = w->e2e_p99_ms;
