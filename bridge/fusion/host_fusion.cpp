@@ -58,6 +58,9 @@ struct HostFusion::Impl {
     accuracy.reset();
     have_accuracy_mag = false;
   }
+  // The last horizontal field strength the estimator knew: a changed correction makes it learn the
+  // field's norm and dip again, but the place's field did not change with it.
+  double known_horizontal_ut{0.0};
   // Horizontal field strength the heading is measured with (µT; 0 = unknown yet).
   double horizontal_ut() const {
     const auto& st = ahrs.state();
@@ -79,7 +82,7 @@ HeadingAccuracyParts HostFusion::Impl::heading_accuracy_parts(const core::Estima
   cal.minmax = is_minmax_calibration(settings.calibration);
   cal.fit_residual_ut = settings.calibration.fit_residual_ut;
   cal.in_run_converged = in_run.state() == InRunCalibrationState::kConverged;
-  const double h = horizontal_ut();
+  const double h = horizontal_ut() > 0 ? horizontal_ut() : known_horizontal_ut;
   if (cal.in_run_converged && h > 0) cal.in_run_sigma_rad = in_run.heading_sigma_rad(h);
   return accuracy.state(est_deg, settings.ahrs.mag_heading_floor_deg, have_mag, cal, h);
 }
@@ -164,6 +167,7 @@ void HostFusion::feed_imu(std::uint64_t time_us, const Vec3d& acc_m_s2, const Ve
       m.accuracy.on_mag(mag_dt_s, m.last_mag_cal, qo, st.mag_ref_norm_ut, st.mag_ref_dip_rad, accepted);
     }
   }
+  if (mag_now && m.horizontal_ut() > 0) m.known_horizontal_ut = m.horizontal_ut();
   if (mag_now && m.in_run_active && (m.ahrs.output().flags & core::kFlagInitialising) == 0) {
     // The field sample meets the gyro's attitude of its instant (the learned latency back).
     core::Quat<double> q = m.ahrs.quat6d();

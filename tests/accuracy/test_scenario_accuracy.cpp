@@ -4,6 +4,10 @@
 // calibration that, like a real one, keeps a residual, and one at 3 cm costs no more than unlearned.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
@@ -39,6 +43,35 @@ TEST(ScenarioAccuracy, UncalibratedConvergesAndStatesAnHonestAccuracy) {
     EXPECT_GE(within, 0.55) << name;
     EXPECT_LE(within, 0.85) << name;
   }
+}
+
+TEST(ScenarioAccuracy, ANewInRunEstimateKeepsTheConvergedClaim) {
+  // Each new estimate makes the estimator learn the field's norm and dip again; the place's
+  // horizontal field did not change with the correction, so the claim must not fall back to the
+  // uncalibrated 45 deg meanwhile (it did, for seconds after every estimate).
+  char dir[] = "/tmp/compass-scenario-trace-XXXXXX";
+  ASSERT_NE(::mkdtemp(dir), nullptr);
+  const auto rows = run_scenarios(std::string("--scenario uncalibrated_sim0 --trace-dir ") + dir);
+  ASSERT_TRUE(rows.count("uncalibrated_sim0"));
+  const std::string path = std::string(dir) + "/uncalibrated_sim0_" +
+                           std::to_string(rows.at("uncalibrated_sim0")["seed"].get<unsigned>()) + "_host.csv";
+  std::ifstream f(path);
+  ASSERT_TRUE(f.good()) << path;
+  std::string line;
+  std::getline(f, line);
+  bool converged = false;
+  std::size_t after = 0, wide = 0;
+  while (std::getline(f, line)) {
+    const double sigma = std::stod(line.substr(line.rfind(',') + 1));
+    if (sigma < 10) converged = true;
+    if (!converged) continue;
+    ++after;
+    if (sigma >= 40) ++wide;
+  }
+  std::remove(path.c_str());
+  ::rmdir(dir);
+  ASSERT_GT(after, 10000u) << "the in-run estimate never converged";
+  EXPECT_LT(double(wide), 0.01 * double(after)) << wide << " of " << after << " samples claimed the uncalibrated width";
 }
 
 TEST(ScenarioAccuracy, AMagnetAttachedAtThreeCentimetresCostsNoMoreThanWithoutTheInRunCalibration) {
