@@ -10,6 +10,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <pty.h>
+#include <sys/ioctl.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -113,6 +114,9 @@ int main(int argc, char** argv) {
     const std::string slave_path = ttyname(slave);
     close(slave);
     fcntl(master, F_SETFL, fcntl(master, F_GETFL) | O_NONBLOCK);
+    // Packet mode: the master learns when the reader flushes its input (see below).
+    int packet = 1;
+    ioctl(master, TIOCPKT, &packet);
     if (!link.empty()) {
       const std::string tmp = link + ".tmp";
       std::error_code ec;
@@ -137,6 +141,17 @@ int main(int argc, char** argv) {
         std::cerr << "compass-replay: nobody opened " << slave_path << " within " << wait_s << " s\n";
         return 2;
       }
+    }
+    // A reader that configures the tty after opening it flushes what was queued before (compassd
+    // does, as stale bytes carry stale times): bytes played before that flush would be lost.
+    // Wait for it, a moment at most for a reader that never flushes.
+    const auto settle_until = Clock::now() + std::chrono::milliseconds(500);
+    for (bool flushed = false; !flushed && Clock::now() < settle_until;) {
+      pollfd p{master, POLLIN | POLLPRI, 0};
+      if (poll(&p, 1, 20) <= 0) continue;
+      unsigned char packet_buf[256];
+      const ssize_t n = read(master, packet_buf, sizeof packet_buf);
+      flushed = n > 0 && packet_buf[0] != TIOCPKT_DATA && (packet_buf[0] & TIOCPKT_FLUSHREAD) != 0;
     }
     out = master;
   }
