@@ -43,7 +43,8 @@ class BiasKalman {
         ph[1] = p_[3] * hi[0] + p_[4] * hi[1] + p_[5] * hi[2];
         ph[2] = p_[6] * hi[0] + p_[7] * hi[1] + p_[8] * hi[2];
         s = hi[0] * ph[0] + hi[1] * ph[1] + hi[2] * ph[2] + w[i];
-        ei = e[i] - (hi[0] * (b_.x - b0.x) + hi[1] * (b_.y - b0.y) + hi[2] * (b_.z - b0.z));
+        // The first row sees the bias unmoved.
+        ei = i == 0 ? e[0] : e[i] - (hi[0] * (b_.x - b0.x) + hi[1] * (b_.y - b0.y) + hi[2] * (b_.z - b0.z));
       } else {
         ph[0] = p_[i];
         ph[1] = p_[3 + i];
