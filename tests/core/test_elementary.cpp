@@ -1,9 +1,11 @@
-// The float sin/cos/exp/expm1 of core/math/elementary.hpp (used by the estimators on the MCU in
+// The float sqrt/sin/cos/exp/expm1 of core/math/elementary.hpp (used by the estimators on the MCU in
 // place of newlib's) against the double library, over the ranges the estimators use and beyond.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 
 #include "core/math/elementary.hpp"
@@ -17,6 +19,35 @@ double ulps(float got, double want) {
   const float w = float(want);
   const double ulp = double(std::nextafter(std::fabs(w), std::numeric_limits<float>::infinity())) - double(std::fabs(w));
   return std::fabs(double(got) - want) / ulp;
+}
+
+float from_bits(std::uint32_t b) {
+  float f;
+  std::memcpy(&f, &b, sizeof f);
+  return f;
+}
+
+// The integer square root (the MCU's) gives IEEE's bits: every mantissa in an even and an odd
+// binade (the two paths), the binades' ends, and the special values.
+TEST(Elementary, IntegerSqrtIsCorrectlyRounded) {
+  for (std::uint32_t exp_field : {127u, 128u}) {
+    for (std::uint32_t m = 0; m < (1u << 23); ++m) {
+      const float x = from_bits((exp_field << 23) | m);
+      ASSERT_EQ(math::detail::sqrt_integer(x), std::sqrt(x)) << x;
+    }
+  }
+  for (std::uint32_t exp_field = 1; exp_field < 255; ++exp_field) {
+    for (std::uint32_t m : {0u, 1u, 0x400000u, 0x7ffffeu, 0x7fffffu}) {
+      const float x = from_bits((exp_field << 23) | m);
+      ASSERT_EQ(math::detail::sqrt_integer(x), std::sqrt(x)) << x;
+    }
+  }
+  EXPECT_EQ(math::detail::sqrt_integer(0.0f), 0.0f);
+  EXPECT_TRUE(std::signbit(math::detail::sqrt_integer(-0.0f)));
+  EXPECT_EQ(math::detail::sqrt_integer(1e-40f), std::sqrt(1e-40f));  // subnormal
+  EXPECT_TRUE(std::isnan(math::detail::sqrt_integer(-1.0f)));
+  EXPECT_TRUE(std::isnan(math::detail::sqrt_integer(std::numeric_limits<float>::quiet_NaN())));
+  EXPECT_EQ(math::detail::sqrt_integer(std::numeric_limits<float>::infinity()), std::numeric_limits<float>::infinity());
 }
 
 TEST(Elementary, SinCosWithinTwoUlpOnTheKernelRange) {

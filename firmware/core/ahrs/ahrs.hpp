@@ -83,7 +83,7 @@ class Ahrs final : public Estimator<T> {
     if (gyro_saturated_) flags |= kFlagGyroSaturated;
     out.flags = flags;
     // Random part (integrated by the filter) plus the magnetometer's systematic floor.
-    T sigma = std::sqrt(heading_var_rad2_ + (have_mag_ ? hold_.floor2 : T(0)));
+    T sigma = math::sqrt(heading_var_rad2_ + (have_mag_ ? hold_.floor2 : T(0)));
     out.heading_accuracy_rad = sigma < kPi ? sigma : kPi;
     return out;
   }
@@ -355,7 +355,7 @@ class Ahrs final : public Estimator<T> {
       // with the rate.
       const T drift = state_.gyro_bias_sigma_rad_s + lim_.drift_floor;
       const T rot2 = lim_.scale_error2 * math::dot(w, w);  // (scale error x rate)^2: no square root
-      heading_var_rad2_ += dt * (T(2) * std::sqrt(heading_var_rad2_) * drift +
+      heading_var_rad2_ += dt * (T(2) * math::sqrt(heading_var_rad2_) * drift +
                                     rot2 * T(settings_.gyro_scale_error_correlation_s));
       if (heading_var_rad2_ > kPi * kPi) heading_var_rad2_ = kPi * kPi;
     }
@@ -417,7 +417,7 @@ class Ahrs final : public Estimator<T> {
     if (!state_.acc_rejected) {
       // corr = (qw, cx, cy, 0) is unit; the product with its z = 0 written out (12 of the 16
       // multiplications), renormalised without a square root; one division for both components.
-      const T qw = std::sqrt((acc_e.z + T(1)) * T(0.5));
+      const T qw = math::sqrt((acc_e.z + T(1)) * T(0.5));
       T cw = T(0), cx = T(1), cy = T(0);  // upside down: half a turn about x
       if (qw > T(1e-6)) {
         const T half_inv = T(0.5) / qw;
@@ -584,7 +584,7 @@ class Ahrs final : public Estimator<T> {
   void update_mag_disturbance(const Vec3<T>& mag_e, T dt) {
     const T n = math::norm(mag_e);
     // Dip as atan2 (asin would link another 750 B of libm on the MCU).
-    T nd[2] = {n, -math::atan2(mag_e.z, std::sqrt(mag_e.x * mag_e.x + mag_e.y * mag_e.y))};
+    T nd[2] = {n, -math::atan2(mag_e.z, math::sqrt(mag_e.x * mag_e.x + mag_e.y * mag_e.y))};
     const T* lp = mag_norm_dip_lp_.step(nd);
     nd[0] = lp[0];
     nd[1] = lp[1];

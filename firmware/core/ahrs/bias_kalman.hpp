@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "core/estimator.hpp"
+#include "core/math/elementary.hpp"
 
 namespace compass::core::ahrs {
 
@@ -72,7 +73,7 @@ class BiasKalman {
     T pmax = p_[0];
     if (p_[4] > pmax) pmax = p_[4];
     if (p_[8] > pmax) pmax = p_[8];
-    return std::sqrt(pmax > T(0) ? pmax : T(0));
+    return math::sqrt(pmax > T(0) ? pmax : T(0));
   }
 
  private:

@@ -50,6 +50,7 @@ class LowPassCore {
     k_yv_ = phi01;
     k_vu_ = phi01;  // -phi10 = phi01;  v += k_vu (u - y) + (phi11 - 1) v
     k_vv_ = phi11_minus_1;
+    k_v_keep_ = T(1) + phi11_minus_1;  // phi11 (rounded: only where the last bits do not matter)
   }
 
   bool averaging() const { return !averaged_; }
@@ -87,11 +88,12 @@ class LowPassCore {
       return;
     }
     if (uncompensated_) {
-      // Without the compensated sum: 9 operations per channel instead of 13.
+      // Without the compensated sum: 8 operations per channel instead of 13 (v scaled by phi11
+      // directly, not incremented by (phi11 - 1) v).
       for (std::size_t i = 0; i < n; ++i) {
         const T err = u[i] - y[i];
         y[i] += k_yu_ * err + k_yv_ * v[i];
-        v[i] += k_vu_ * err + k_vv_ * v[i];
+        v[i] = k_vu_ * err + k_v_keep_ * v[i];
       }
       return;
     }
@@ -116,7 +118,7 @@ class LowPassCore {
   }
 
  private:
-  T k_yu_{}, k_yv_{}, k_vu_{}, k_vv_{};
+  T k_yu_{}, k_yv_{}, k_vu_{}, k_vv_{}, k_v_keep_{};
   T tau_s_{0}, dt_s_{0}, elapsed_s_{0};
   unsigned long count_{0};
   // Both false when constructed (averaging, passing through), so that a zeroed object is a valid

@@ -23,6 +23,7 @@ inline bool is_finite(float x) {
   return (bits & 0x7f800000u) != 0x7f800000u;
 }
 
+inline double sqrt(double x) { return std::sqrt(x); }
 inline double sin(double x) { return std::sin(x); }
 inline double cos(double x) { return std::cos(x); }
 inline double exp(double x) { return std::exp(x); }
@@ -83,7 +84,56 @@ inline float exp_reduced(float x, int& k) {
   return 1.0f + expm1_kernel(r);
 }
 
+// Square root of a float, correctly rounded (the same bits as IEEE sqrt), in integer
+// arithmetic: newlib's sqrtf finds the root one bit per iteration (~300 instructions on the
+// Cortex-M3), this takes ~60 with the core's hardware integer division. x = M 2^E with E even
+// and M in [2^23, 2^25); the 16-bit root of M 2^7 by two Newton steps, one more step to 24
+// bits, then the rounding decided exactly on (2S +- 1)^2 against 4 M 2^23 in 64 bits.
+// Zero, subnormals, negatives, infinity and NaN go to std::sqrt (none is a per-sample value).
+inline float sqrt_integer(float x) {
+  std::uint32_t b;
+  std::memcpy(&b, &x, sizeof b);
+  const std::uint32_t exp_field = b >> 23;  // sign included: negatives fail the range test
+  if (exp_field == 0 || exp_field >= 0xff) return std::sqrt(x);
+  int e = int(exp_field) - 127;
+  std::uint32_t m = (b & 0x7fffffu) | 0x800000u;
+  if (e & 1) {
+    m <<= 1;
+    --e;
+  }
+  const std::uint32_t y = m << 7;  // M 2^7 in [2^30, 2^32): sqrt in [2^15, 2^16)
+  std::uint32_t s = (y >> 15) / 3u + 22762u;  // chord of sqrt on [1, 4) raised by 0.028: within 3 %
+  s = (s + y / s) >> 1;
+  s = (s + y / s) >> 1;  // within 1e-7: floor(sqrt(y)) or one off
+  if (s > 0xffffu) s = 0xffffu;  // s * s in 32 bits
+  while (s * s > y) --s;
+  std::uint32_t rem = y - s * s;
+  while (rem >= 2u * s + 1u) {
+    rem -= 2u * s + 1u;
+    ++s;
+  }
+  // sqrt(y 2^16) = 2^8 sqrt(s^2 + rem) ~ 2^8 s + 2^7 rem / s (rem <= 2s: second-order term < 0.01).
+  std::uint32_t root = (s << 8) + (rem << 7) / s;
+  const std::uint64_t r4 = std::uint64_t(y) << 18;  // 4 M 2^23
+  while (std::uint64_t(2u * root + 1u) * (2u * root + 1u) <= r4) ++root;
+  while (std::uint64_t(2u * root - 1u) * (2u * root - 1u) > r4) --root;
+  // root in [2^23, 2^24] carries the leading bit into the exponent field (2^24: the next binade).
+  const std::uint32_t bits = (std::uint32_t(e / 2 + 126) << 23) + root;
+  float r;
+  std::memcpy(&r, &bits, sizeof r);
+  return r;
+}
+
 }  // namespace detail
+
+// Without an FPU, the integer square root above; with one, the instruction.
+inline float sqrt(float x) {
+#if defined(__arm__) && !defined(__ARM_FP)
+  return detail::sqrt_integer(x);
+#else
+  return std::sqrt(x);
+#endif
+}
 
 inline float sin(float x) {
   if (std::fabs(x) <= 0.785398163f) return detail::sin_kernel(x);  // the common case: no reduction

@@ -32,7 +32,7 @@ constexpr Vec3<T> cross(const Vec3<T>& a, const Vec3<T>& b) {
 }
 template <typename T>
 T norm(const Vec3<T>& a) {
-  return std::sqrt(dot(a, a));
+  return math::sqrt(dot(a, a));
 }
 template <typename T>
 constexpr T square(T v) {
@@ -53,7 +53,7 @@ constexpr Quat<T> conjugate(const Quat<T>& q) {
 }
 template <typename T>
 Quat<T> normalized(const Quat<T>& q) {
-  const T n = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+  const T n = math::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
   if (!(n > T(0))) return Quat<T>{};
   const T inv = T(1) / n;
   return {q.w * inv, q.x * inv, q.y * inv, q.z * inv};
