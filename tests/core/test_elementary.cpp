@@ -50,6 +50,31 @@ TEST(Elementary, IntegerSqrtIsCorrectlyRounded) {
   EXPECT_EQ(math::detail::sqrt_integer(std::numeric_limits<float>::infinity()), std::numeric_limits<float>::infinity());
 }
 
+// The float magnitude tests and clamp from the bits answer as the float comparisons do.
+TEST(Elementary, MagnitudeTestsFromBitsMatchTheComparisons) {
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+  const float values[] = {0.0f, -0.0f, 1e-40f, -1e-40f, 1e-3f, -1e-3f, 0.5f, -0.5f, 0.49999997f, 0.50000006f,
+                          2.0f, -2.0f, 3e38f, -3e38f, inf, -inf, nan, -nan};
+  const float limits[] = {0.0f, -0.0f, 1e-40f, 0.5f, 2.0f, 3e38f, inf, -0.5f, -inf};
+  for (float x : values) {
+    EXPECT_EQ(math::positive(x), x > 0.0f) << x;
+    for (float l : limits) {
+      EXPECT_EQ(math::abs_above(x, l), std::fabs(x) > l) << x << " " << l;
+      EXPECT_EQ(math::abs_below(x, l), std::fabs(x) < l) << x << " " << l;
+      if (l >= 0.0f) {
+        const float want = x > l ? l : (x < -l ? -l : x);
+        const float got = math::clamp_abs(x, l);
+        if (std::isnan(want)) {
+          EXPECT_TRUE(std::isnan(got)) << x << " " << l;
+        } else {
+          EXPECT_EQ(got, want) << x << " " << l;
+          EXPECT_EQ(std::signbit(got), std::signbit(want)) << x << " " << l;
+        }
+      }
+    }
+  }
+}
+
 TEST(Elementary, SinCosWithinTwoUlpOnTheKernelRange) {
   for (int i = -200000; i <= 200000; ++i) {
     const float x = float(i) * (0.785398f / 200000.0f);

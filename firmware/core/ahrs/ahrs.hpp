@@ -328,8 +328,8 @@ class Ahrs final : public Estimator<T> {
     rest_gyro_lp_value_ = Vec3<T>{lp[0], lp[1], lp[2]};
     const T dev = square(g.x - lp[0]) + square(g.y - lp[1]) + square(g.z - lp[2]);
     const T clip = lim_.bias_clip;
-    if (dev >= lim_.rest_gyro2 || std::fabs(lp[0]) > clip ||
-        std::fabs(lp[1]) > clip || std::fabs(lp[2]) > clip || slow_rotation()) {
+    if (dev >= lim_.rest_gyro2 || math::abs_above(lp[0], clip) ||
+        math::abs_above(lp[1], clip) || math::abs_above(lp[2], clip) || slow_rotation()) {
       end_rest();
     }
     // Strapdown integration (exact for a constant rate over the step).
@@ -410,7 +410,7 @@ class Ahrs final : public Estimator<T> {
     Vec3<T> acc_e = math::rotate(q_acc_, acc_lp_i);
     const T n = math::norm(acc_e);
     if (!(n > T(0))) return;
-    state_.acc_rejected = std::fabs(n - T(9.81)) > T(settings_.acc_rejection_m_s2);
+    state_.acc_rejected = math::abs_above(n - T(9.81), T(settings_.acc_rejection_m_s2));
     acc_e = (T(1) / n) * acc_e;
 
     // Inclination correction: the smallest rotation that takes acc_e onto +z.
@@ -590,8 +590,8 @@ class Ahrs final : public Estimator<T> {
     nd[1] = lp[1];
     const T dip_th = lim_.mag_dip;
     const T norm_th = norm_threshold(state_.mag_ref_dip_rad);
-    if (std::fabs(nd[0] - state_.mag_ref_norm_ut) < norm_th * state_.mag_ref_norm_ut &&
-        std::fabs(nd[1] - state_.mag_ref_dip_rad) < dip_th) {
+    if (math::abs_below(nd[0] - state_.mag_ref_norm_ut, norm_th * state_.mag_ref_norm_ut) &&
+        math::abs_below(nd[1] - state_.mag_ref_dip_rad, dip_th)) {
       mag_undisturbed_time_s_ += dt;
       if (mag_undisturbed_time_s_ >= T(settings_.mag_min_undisturbed_time_s)) {
         state_.mag_disturbed = false;
@@ -605,8 +605,8 @@ class Ahrs final : public Estimator<T> {
     // A new field that stays steady while the compass turns is the new normal (e.g. after the
     // compass was mounted somewhere else): accept it as the reference.
     const T cand_th = norm_threshold(mag_candidate_dip_);
-    if (std::fabs(nd[0] - mag_candidate_norm_) < cand_th * mag_candidate_norm_ &&
-        std::fabs(nd[1] - mag_candidate_dip_) < dip_th) {
+    if (math::abs_below(nd[0] - mag_candidate_norm_, cand_th * mag_candidate_norm_) &&
+        math::abs_below(nd[1] - mag_candidate_dip_, dip_th)) {
       // Turning proves the field is not a magnet that moves with us; the very first reference is
       // taken even at rest (a compass switched on on a desk must not stay rejected until moved).
       if (state_.mag_ref_norm_ut == T(0) ||

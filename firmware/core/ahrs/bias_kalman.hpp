@@ -54,7 +54,7 @@ class BiasKalman {
         const T db[3] = {b_.x - b0.x, b_.y - b0.y, b_.z - b0.z};
         ei = e[i] - db[i];
       }
-      if (!(s > T(0))) continue;
+      if (!math::positive(s)) continue;
       const T inv_s = T(1) / s;
       const T k[3] = {ph[0] * inv_s, ph[1] * inv_s, ph[2] * inv_s};  // K = P h_i / s
       b_.x += k[0] * ei;
@@ -77,7 +77,7 @@ class BiasKalman {
   }
 
  private:
-  static T clamp(T v, T limit) { return v > limit ? limit : (v < -limit ? -limit : v); }
+  static T clamp(T v, T limit) { return math::clamp_abs(v, limit); }
 
   Vec3<T> b_{};
   T p_[9]{};

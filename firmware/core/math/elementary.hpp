@@ -23,6 +23,43 @@ inline bool is_finite(float x) {
   return (bits & 0x7f800000u) != 0x7f800000u;
 }
 
+// Magnitude tests and clamps of the per-sample path. On an FPU-less core a float comparison is
+// a library call (~30 instructions); against a limit >= 0 the bits of |x| read as an integer
+// order as |x| does, so one integer comparison gives the same answer (NaN, above infinity's
+// bits, is kept out as the float comparison does). A negative limit takes the comparison.
+// Double: the comparisons. The limit is never NaN.
+inline bool abs_above(double x, double limit) { return std::fabs(x) > limit; }
+inline bool abs_below(double x, double limit) { return std::fabs(x) < limit; }
+inline bool positive(double x) { return x > 0.0; }
+inline double clamp_abs(double x, double limit) { return x > limit ? limit : (x < -limit ? -limit : x); }
+namespace detail {
+inline std::uint32_t bits_of(float x) {
+  std::uint32_t b;
+  std::memcpy(&b, &x, sizeof b);
+  return b;
+}
+constexpr std::uint32_t kSignBit = 0x80000000u, kInfBits = 0x7f800000u;
+}  // namespace detail
+inline bool abs_above(float x, float limit) {
+  const std::uint32_t l = detail::bits_of(limit);
+  if (l & detail::kSignBit) return std::fabs(x) > limit;
+  const std::uint32_t a = detail::bits_of(x) & ~detail::kSignBit;
+  return a > l && a <= detail::kInfBits;
+}
+inline bool abs_below(float x, float limit) {
+  const std::uint32_t l = detail::bits_of(limit);
+  if (l & detail::kSignBit) return std::fabs(x) < limit;
+  return (detail::bits_of(x) & ~detail::kSignBit) < l;
+}
+inline bool positive(float x) {
+  const std::uint32_t b = detail::bits_of(x);  // sign clear, not +0, not NaN
+  return b != 0 && b <= detail::kInfBits;
+}
+inline float clamp_abs(float x, float limit) {
+  if (!abs_above(x, limit)) return x;  // within, or NaN
+  return std::signbit(x) ? -limit : limit;
+}
+
 inline double sqrt(double x) { return std::sqrt(x); }
 inline double sin(double x) { return std::sin(x); }
 inline double cos(double x) { return std::cos(x); }

@@ -109,18 +109,21 @@ Quat<T> renormalized(const Quat<T>& q) {
 // at 9 multiplications each instead of the 18 of rotate().
 template <typename T>
 void to_matrix(const Quat<T>& q, T (&r)[9]) {
-  const T xx = q.x * q.x, yy = q.y * q.y, zz = q.z * q.z;
-  const T xy = q.x * q.y, xz = q.x * q.z, yz = q.y * q.z;
-  const T wx = q.w * q.x, wy = q.w * q.y, wz = q.w * q.z;
-  r[0] = T(1) - 2 * (yy + zz);
-  r[1] = 2 * (xy - wz);
-  r[2] = 2 * (xz + wy);
-  r[3] = 2 * (xy + wz);
-  r[4] = T(1) - 2 * (xx + zz);
-  r[5] = 2 * (yz - wx);
-  r[6] = 2 * (xz - wy);
-  r[7] = 2 * (yz + wx);
-  r[8] = T(1) - 2 * (xx + yy);
+  // The factor 2 taken into one operand of each product (3 additions instead of 9
+  // multiplications by 2; doubling is exact, so the bits are those of 2 (a b)).
+  const T x2 = q.x + q.x, y2 = q.y + q.y, z2 = q.z + q.z;
+  const T xx = q.x * x2, yy = q.y * y2, zz = q.z * z2;
+  const T xy = q.x * y2, xz = q.x * z2, yz = q.y * z2;
+  const T wx = q.w * x2, wy = q.w * y2, wz = q.w * z2;
+  r[0] = T(1) - (yy + zz);
+  r[1] = xy - wz;
+  r[2] = xz + wy;
+  r[3] = xy + wz;
+  r[4] = T(1) - (xx + zz);
+  r[5] = yz - wx;
+  r[6] = xz - wy;
+  r[7] = yz + wx;
+  r[8] = T(1) - (xx + yy);
 }
 template <typename T>
 constexpr Vec3<T> mul(const T (&r)[9], const Vec3<T>& v) {
