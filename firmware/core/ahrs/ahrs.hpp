@@ -101,8 +101,9 @@ class Ahrs final : public Estimator<T> {
     motion_r_lp_.reset();
     motion_bias_lp_.reset();
     mag_norm_dip_lp_.reset();
-    // The motion-bias measurement's and the rest detector's filters: their last bits are far
-    // below the sensor noise (the inclination filter keeps its compensated sum).
+    // The motion-bias measurement's, the rest detector's and the field norm/dip filters: their
+    // last bits are far below the sensor noise (the inclination filter keeps its compensated sum).
+    mag_norm_dip_lp_.set_compensated(false);
     motion_r_lp_.set_compensated(false);
     motion_bias_lp_.set_compensated(false);
     rest_gyro_lp_.set_compensated(false);

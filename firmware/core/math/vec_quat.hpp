@@ -85,13 +85,21 @@ Quat<T> from_rotation_vector(const Vec3<T>& rv) {
 template <typename T>
 Quat<T> from_small_rotation_vector(const Vec3<T>& rv) {
   const T a2 = dot(rv, rv);
-  if (!(a2 < T(0.04))) return from_rotation_vector(rv);
-  const T x = T(0.25) * a2;  // (a/2)^2 <= 0.01: the next terms are below 1e-17
-  const T c = T(1) + x * (T(-1) / T(2) + x * (T(1) / T(24) + x * (T(-1) / T(720) +
-              x * (T(1) / T(40320) + x * (T(-1) / T(3628800))))));
-  const T s = T(0.5) * (T(1) + x * (T(-1) / T(6) + x * (T(1) / T(120) + x * (T(-1) / T(5040) +
-              x * (T(1) / T(362880))))));
-  return {c, s * rv.x, s * rv.y, s * rv.z};
+  if (!abs_below(a2, T(0.04))) return from_rotation_vector(rv);
+  const T x = T(0.25) * a2;  // (a/2)^2 <= 0.01
+  if constexpr (std::numeric_limits<T>::digits <= 24) {
+    // Float: the terms in x^3 are below 1.4e-9, under half an ulp of 1 (3e-8).
+    const T c = T(1) + x * (T(-1) / T(2) + x * (T(1) / T(24)));
+    const T s = T(0.5) * (T(1) + x * (T(-1) / T(6) + x * (T(1) / T(120))));
+    return {c, s * rv.x, s * rv.y, s * rv.z};
+  } else {
+    // The next terms are below 1e-17.
+    const T c = T(1) + x * (T(-1) / T(2) + x * (T(1) / T(24) + x * (T(-1) / T(720) +
+                x * (T(1) / T(40320) + x * (T(-1) / T(3628800))))));
+    const T s = T(0.5) * (T(1) + x * (T(-1) / T(6) + x * (T(1) / T(120) + x * (T(-1) / T(5040) +
+                x * (T(1) / T(362880))))));
+    return {c, s * rv.x, s * rv.y, s * rv.z};
+  }
 }
 // q / |q| for a q that is unit up to rounding (a product of unit quaternions, a blend of two
 // close ones): one Newton step of 1/sqrt from 1, (3 - |q|^2) / 2, which is exact to rounding
@@ -101,7 +109,9 @@ template <typename T>
 Quat<T> renormalized(const Quat<T>& q) {
   const T n2 = q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z;
   const T e = n2 - T(1);
-  if (!(e * e < std::numeric_limits<T>::epsilon())) return normalized(q);
+  // |e| < 2^-(digits/2), about sqrt(epsilon): error below 3/8 ulp.
+  constexpr T limit = T(1) / T(1ull << (std::numeric_limits<T>::digits / 2));
+  if (!abs_below(e, limit)) return normalized(q);
   const T inv = T(1) - T(0.5) * e;
   return {q.w * inv, q.x * inv, q.y * inv, q.z * inv};
 }
