@@ -98,14 +98,12 @@ class Ahrs final : public Estimator<T> {
     acc_lp_.reset();
     rest_gyro_lp_.reset();
     rest_acc_lp_.reset();
-    motion_r_lp_.reset();
-    motion_bias_lp_.reset();
+    motion_lp_.reset();
     mag_norm_dip_lp_.reset();
     // The motion-bias measurement's, the rest detector's and the field norm/dip filters: their
     // last bits are far below the sensor noise (the inclination filter keeps its compensated sum).
     mag_norm_dip_lp_.set_compensated(false);
-    motion_r_lp_.set_compensated(false);
-    motion_bias_lp_.set_compensated(false);
+    motion_lp_.set_compensated(false);
     rest_gyro_lp_.set_compensated(false);
     rest_acc_lp_.set_compensated(false);
     configure_acc_filters(T(0.01));
@@ -250,8 +248,7 @@ class Ahrs final : public Estimator<T> {
     acc_inv_dt_ = T(1) / dt;
     configure_acc_lp();
     rest_acc_lp_.configure(T(settings_.rest_filter_tau_s), dt);
-    motion_r_lp_.configure(T(settings_.tau_acc_s), dt);
-    motion_bias_lp_.configure(T(settings_.tau_acc_s), dt);
+    motion_lp_.configure(T(settings_.tau_acc_s), dt);
     // Bias Kalman filter, per accelerometer update. The process noise lets the bias uncertainty
     // grow by 0.1 °/s per forgetting time; the measurement noise is chosen so that the steady-state
     // covariance (updated every sample) equals the configured sigma: W = p^2 / V + p.
@@ -443,12 +440,15 @@ class Ahrs final : public Estimator<T> {
     math::to_matrix(quat6d(), r);
     // The inclination correction sees the bias through the same low-pass as the accelerometer:
     // filter R and R b alike, so the bias measured in motion is consistent with the correction.
-    T rb[2] = {r[0] * b.x + r[1] * b.y + r[2] * b.z, r[3] * b.x + r[4] * b.y + r[5] * b.z};
-    const T* rl = motion_r_lp_.step(r);
-    for (int i = 0; i < 9; ++i) r[i] = rl[i];
-    const T* rbl = motion_bias_lp_.step(rb);
-    rb[0] = rbl[0];
-    rb[1] = rbl[1];
+    // One filter of 11 channels (R, then R b's two horizontal rows): one start-up mean, one
+    // coefficient set.
+    T u[11];
+    for (int i = 0; i < 9; ++i) u[i] = r[i];
+    u[9] = r[0] * b.x + r[1] * b.y + r[2] * b.z;
+    u[10] = r[3] * b.x + r[4] * b.y + r[5] * b.z;
+    const T* lp = motion_lp_.step(u);
+    for (int i = 0; i < 9; ++i) r[i] = lp[i];
+    const T rb[2] = {lp[9], lp[10]};
 
     T e[3]{};
     T w[3]{};
@@ -636,8 +636,8 @@ class Ahrs final : public Estimator<T> {
   Quat<T> q_acc_{};  // I -> E6
   SamplePeriod<T> gyro_period_, acc_period_, mag_period_;
   LowPass<T, 3> acc_lp_, rest_gyro_lp_, rest_acc_lp_;
-  LowPass<T, 9> motion_r_lp_;
-  LowPass<T, 2> motion_bias_lp_, mag_norm_dip_lp_;
+  LowPass<T, 11> motion_lp_;  // R body -> E6 and R b (horizontal rows), for the motion bias
+  LowPass<T, 2> mag_norm_dip_lp_;
   BiasKalman<T> bias_{};
   T bias_v_{}, bias_motion_w_{}, bias_vertical_w_{}, bias_rest_w_{};
   T k_mag_{}, k_mag_ref_{};
