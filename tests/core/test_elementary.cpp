@@ -50,6 +50,27 @@ TEST(Elementary, IntegerSqrtIsCorrectlyRounded) {
   EXPECT_EQ(math::detail::sqrt_integer(std::numeric_limits<float>::infinity()), std::numeric_limits<float>::infinity());
 }
 
+// The integer reciprocal (the MCU's) gives the division's bits: every mantissa in one binade,
+// both signs and the binades' ends over the exponent range, and the special values.
+TEST(Elementary, IntegerReciprocalIsCorrectlyRounded) {
+  for (std::uint32_t m = 0; m < (1u << 23); ++m) {
+    const float x = from_bits((127u << 23) | m);
+    ASSERT_EQ(math::detail::reciprocal_integer(x), 1.0f / x) << x;
+    ASSERT_EQ(math::detail::reciprocal_integer(-x), 1.0f / -x) << x;
+  }
+  for (std::uint32_t exp_field = 1; exp_field < 255; ++exp_field) {
+    for (std::uint32_t m : {0u, 1u, 0x2aaaabu, 0x400000u, 0x7ffffeu, 0x7fffffu}) {
+      const float x = from_bits((exp_field << 23) | m);
+      ASSERT_EQ(math::detail::reciprocal_integer(x), 1.0f / x) << x;
+    }
+  }
+  EXPECT_EQ(math::detail::reciprocal_integer(0.0f), std::numeric_limits<float>::infinity());
+  EXPECT_EQ(math::detail::reciprocal_integer(-0.0f), -std::numeric_limits<float>::infinity());
+  EXPECT_EQ(math::detail::reciprocal_integer(1e-40f), 1.0f / 1e-40f);
+  EXPECT_EQ(math::detail::reciprocal_integer(std::numeric_limits<float>::infinity()), 0.0f);
+  EXPECT_TRUE(std::isnan(math::detail::reciprocal_integer(std::numeric_limits<float>::quiet_NaN())));
+}
+
 // The float magnitude tests and clamp from the bits answer as the float comparisons do.
 TEST(Elementary, MagnitudeTestsFromBitsMatchTheComparisons) {
   const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();

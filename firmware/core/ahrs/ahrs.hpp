@@ -409,7 +409,7 @@ class Ahrs final : public Estimator<T> {
     const T n = math::norm(acc_e);
     if (!(n > T(0))) return;
     state_.acc_rejected = math::abs_above(n - T(9.81), T(settings_.acc_rejection_m_s2));
-    acc_e = (T(1) / n) * acc_e;
+    acc_e = math::reciprocal(n) * acc_e;
 
     // Inclination correction: the smallest rotation that takes acc_e onto +z.
     if (!state_.acc_rejected) {
@@ -418,7 +418,7 @@ class Ahrs final : public Estimator<T> {
       const T qw = math::sqrt((acc_e.z + T(1)) * T(0.5));
       T cw = T(0), cx = T(1), cy = T(0);  // upside down: half a turn about x
       if (qw > T(1e-6)) {
-        const T half_inv = T(0.5) / qw;
+        const T half_inv = T(0.5) * math::reciprocal(qw);  // the same bits as 0.5 / qw
         cw = qw;
         cx = acc_e.y * half_inv;
         cy = -acc_e.x * half_inv;

@@ -55,7 +55,7 @@ class BiasKalman {
         ei = e[i] - db[i];
       }
       if (!math::positive(s)) continue;
-      const T inv_s = T(1) / s;
+      const T inv_s = math::reciprocal(s);
       const T k[3] = {ph[0] * inv_s, ph[1] * inv_s, ph[2] * inv_s};  // K = P h_i / s
       b_.x += k[0] * ei;
       b_.y += k[1] * ei;

@@ -76,7 +76,7 @@ class LowPassCore {
       elapsed_s_ += dt_s_;
       // One division per sample, not one per channel (a division is ~10 multiplications on
       // an FPU-less core).
-      const T inv_count = T(1) / T(count_);
+      const T inv_count = math::reciprocal(T(count_));
       for (std::size_t i = 0; i < n; ++i) {
         sum[i] += u[i];
         y[i] = sum[i] * inv_count;

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <initializer_list>
 
 namespace compass::core::math {
 
@@ -161,7 +162,51 @@ inline float sqrt_integer(float x) {
   return r;
 }
 
+// 1 / x for a float, correctly rounded (the same bits as the division), in integer arithmetic:
+// 2^48 / M for the mantissa M in [2^23, 2^24) by four steps of the core's 32-bit hardware
+// division (31, 8, 8 and 1 bits), then rounding to nearest from the last bit and the remainder
+// (~40 instructions; libgcc's float division ~120). A tie cannot occur (M would be a power of
+// two, whose reciprocal is exact). Zero, subnormals, infinity, NaN and |x| >= 2^126 (a
+// subnormal result) go to the division.
+inline float reciprocal_integer(float x) {
+  std::uint32_t b;
+  std::memcpy(&b, &x, sizeof b);
+  const std::uint32_t sign = b & 0x80000000u;
+  const std::uint32_t exp_field = (b >> 23) & 0xffu;
+  if (exp_field == 0 || exp_field >= 253) return 1.0f / x;
+  const int e = int(exp_field) - 127;
+  const std::uint32_t m = (b & 0x7fffffu) | 0x800000u;
+  std::uint32_t bits;
+  if (m == 0x800000u) {
+    bits = sign | (std::uint32_t(127 - e) << 23);  // a power of two
+  } else {
+    std::uint32_t q = (1u << 31) / m, r = (1u << 31) - q * m;
+    for (int shift : {8, 8, 1}) {
+      const std::uint32_t n = r << shift, d = n / m;
+      q = (q << shift) | d;
+      r = n - d * m;
+    }
+    // q = floor(2^48 / M) in (2^24, 2^25): 24 bits of the result and one guard bit.
+    std::uint32_t mant = q >> 1;
+    if ((q & 1u) && (r != 0 || (mant & 1u))) ++mant;
+    bits = sign | ((std::uint32_t(125 - e) << 23) + mant);  // mant's leading bit adds 1 to the exponent
+  }
+  float out;
+  std::memcpy(&out, &bits, sizeof out);
+  return out;
+}
+
 }  // namespace detail
+
+// 1 / x: without an FPU in integer arithmetic (above), with one the division.
+inline double reciprocal(double x) { return 1.0 / x; }
+inline float reciprocal(float x) {
+#if defined(__arm__) && !defined(__ARM_FP)
+  return detail::reciprocal_integer(x);
+#else
+  return 1.0f / x;
+#endif
+}
 
 // Without an FPU, the integer square root above; with one, the instruction.
 inline float sqrt(float x) {
