@@ -326,14 +326,14 @@ class Ahrs final : public Estimator<T> {
     rest_gyro_lp_value_ = Vec3<T>{lp[0], lp[1], lp[2]};
     const T dev = square(g.x - lp[0]) + square(g.y - lp[1]) + square(g.z - lp[2]);
     const T clip = lim_.bias_clip;
-    if (dev >= lim_.rest_gyro2 || math::abs_above(lp[0], clip) ||
+    if (!math::abs_below(dev, lim_.rest_gyro2) || math::abs_above(lp[0], clip) ||
         math::abs_above(lp[1], clip) || math::abs_above(lp[2], clip) || slow_rotation()) {
       end_rest();
     }
     // Strapdown integration (exact for a constant rate over the step).
     const Vec3<T> w = g - state_.gyro_bias_rad_s;
     last_gyro_ = g;
-    if (dt > T(0)) {
+    if (math::positive(dt)) {
       if (state_.rest_hold) {
         // Held: the true rate is zero. Only the deviation from the rest mean is kept (bounded,
         // free of the bias), so the first instants of a motion are not lost when the hold ends.
@@ -355,7 +355,7 @@ class Ahrs final : public Estimator<T> {
       const T rot2 = lim_.scale_error2 * math::dot(w, w);  // (scale error x rate)^2: no square root
       heading_var_rad2_ += dt * (T(2) * math::sqrt(heading_var_rad2_) * drift +
                                     rot2 * T(settings_.gyro_scale_error_correlation_s));
-      if (heading_var_rad2_ > kPi * kPi) heading_var_rad2_ = kPi * kPi;
+      if (math::abs_above(heading_var_rad2_, kPi * kPi)) heading_var_rad2_ = kPi * kPi;
     }
   }
 
@@ -372,7 +372,7 @@ class Ahrs final : public Estimator<T> {
       const T av[3] = {a.x, a.y, a.z};
       const T* lp = rest_acc_lp_.step(av);
       const T dev = square(a.x - lp[0]) + square(a.y - lp[1]) + square(a.z - lp[2]);
-      if (dev >= lim_.rest_acc2) {
+      if (!math::abs_below(dev, lim_.rest_acc2)) {
         end_rest();
       } else {
         rest_time_s_ += acc_dt_s_;
@@ -407,7 +407,7 @@ class Ahrs final : public Estimator<T> {
     const Vec3<T> acc_lp_i{lp[0], lp[1], lp[2]};
     Vec3<T> acc_e = math::rotate(q_acc_, acc_lp_i);
     const T n = math::norm(acc_e);
-    if (!(n > T(0))) return;
+    if (!math::positive(n)) return;
     state_.acc_rejected = math::abs_above(n - T(9.81), T(settings_.acc_rejection_m_s2));
     acc_e = math::reciprocal(n) * acc_e;
 
@@ -417,7 +417,7 @@ class Ahrs final : public Estimator<T> {
       // multiplications), renormalised without a square root; one division for both components.
       const T qw = math::sqrt((acc_e.z + T(1)) * T(0.5));
       T cw = T(0), cx = T(1), cy = T(0);  // upside down: half a turn about x
-      if (qw > T(1e-6)) {
+      if (math::abs_above(qw, T(1e-6))) {
         const T half_inv = T(0.5) * math::reciprocal(qw);  // the same bits as 0.5 / qw
         cw = qw;
         cx = acc_e.y * half_inv;

@@ -8,6 +8,8 @@
 
 #include <cstdint>
 
+#include "core/math/elementary.hpp"
+
 namespace compass::core::ahrs {
 
 template <typename T>
@@ -45,7 +47,8 @@ class SamplePeriod {
   // True once when the period has drifted > 1 % from the one the caller last used (or is new).
   bool changed() {
     if (!have_period_) return false;
-    if (smoothed_s_ < used_hi_s_ && smoothed_s_ > used_lo_s_) return false;
+    // Magnitude tests (the periods are >= 0): integer comparisons on the MCU, not library calls.
+    if (math::abs_below(smoothed_s_, used_hi_s_) && math::abs_above(smoothed_s_, used_lo_s_)) return false;
     used_s_ = smoothed_s_;
     // The band is computed here, not per sample (two multiplications saved each call).
     used_hi_s_ = used_s_ * T(1.01);
