@@ -326,6 +326,8 @@ class Ahrs final : public Estimator<T> {
     rest_gyro_lp_value_ = Vec3<T>{lp[0], lp[1], lp[2]};
     const T dev = square(g.x - lp[0]) + square(g.y - lp[1]) + square(g.z - lp[2]);
     const T clip = lim_.bias_clip;
+    // Threshold tests as magnitude tests (dev >= threshold: dev is a sum of squares): integer
+    // comparisons on the MCU instead of float library calls.
     if (!math::abs_below(dev, lim_.rest_gyro2) || math::abs_above(lp[0], clip) ||
         math::abs_above(lp[1], clip) || math::abs_above(lp[2], clip) || slow_rotation()) {
       end_rest();
