@@ -123,6 +123,7 @@ class Ahrs final : public Estimator<T> {
     time_us_ = 0;
     have_acc_ = have_mag_ = false;
     hist_head_ = hist_count_ = 0;
+    motion_phase_ = 0;
     mag_latency_.reset();
     last_gyro_ = Vec3<T>{};
     gyro_saturated_ = false;
@@ -248,14 +249,21 @@ class Ahrs final : public Estimator<T> {
     acc_inv_dt_ = T(1) / dt;
     configure_acc_lp();
     rest_acc_lp_.configure(T(settings_.rest_filter_tau_s), dt);
-    motion_lp_.configure(T(settings_.tau_acc_s), dt);
+    // The motion measurement (R and R b low-passed, then the Kalman rows) every motion_every_-th
+    // sample, ~36 ms apart: the low-pass's cutoff (0.075 Hz at tau_acc 3 s) is far below that rate,
+    // and the measurement noise below is scaled so that the steady-state covariance is the same.
+    // (Every sample, it costs a fifth of the MCU's instructions; BROAD's figures move by < 3e-4 deg.)
+    const T every = T(kMotionPeriodS) / dt;
+    motion_every_ = every >= T(kMotionEveryMax) ? kMotionEveryMax : (every >= T(1) ? int(every) : 1);
+    motion_lp_.configure(T(settings_.tau_acc_s), T(motion_every_) * dt);
     // Bias Kalman filter, per accelerometer update. The process noise lets the bias uncertainty
     // grow by 0.1 °/s per forgetting time; the measurement noise is chosen so that the steady-state
-    // covariance (updated every sample) equals the configured sigma: W = p^2 / V + p.
+    // covariance (predicted every sample, measured every n-th) equals the configured sigma:
+    // W = p^2 / (n V) + p (n = 1 at rest, motion_every_ in motion).
     // Magnitudes (rad^2/s^2): V ~ 1e-10, W ~ 1e-6, W/forgetting ~ 1e-2: inside float's range.
     bias_v_ = square(deg(0.1f)) * dt / T(settings_.bias_forgetting_time_s);
     const T p_motion = square(deg(settings_.bias_sigma_motion_deg_s));
-    bias_motion_w_ = square(p_motion) / bias_v_ + p_motion;
+    bias_motion_w_ = square(p_motion) / (T(motion_every_) * bias_v_) + p_motion;
     bias_vertical_w_ = bias_motion_w_ / (settings_.bias_vertical_forgetting > 1e-10f
                                              ? T(settings_.bias_vertical_forgetting) : T(1e-10f));
     const T p_rest = square(deg(settings_.bias_sigma_rest_deg_s));
@@ -437,20 +445,26 @@ class Ahrs final : public Estimator<T> {
     if (!settings_.motion_bias_estimation && !settings_.rest_bias_estimation) return;
     const Vec3<T> b = bias_.bias();
     const T clip = lim_.bias_clip;
+    const bool motion_step = ++motion_phase_ >= motion_every_;
+    if (motion_step) motion_phase_ = 0;
     // Rotation matrix of body -> E6.
-    T r[9];
-    math::to_matrix(quat6d(), r);
-    // The inclination correction sees the bias through the same low-pass as the accelerometer:
-    // filter R and R b alike, so the bias measured in motion is consistent with the correction.
-    // One filter of 11 channels (R, then R b's two horizontal rows): one start-up mean, one
-    // coefficient set.
-    T u[11];
-    for (int i = 0; i < 9; ++i) u[i] = r[i];
-    u[9] = r[0] * b.x + r[1] * b.y + r[2] * b.z;
-    u[10] = r[3] * b.x + r[4] * b.y + r[5] * b.z;
-    const T* lp = motion_lp_.step(u);
-    for (int i = 0; i < 9; ++i) r[i] = lp[i];
-    const T rb[2] = {lp[9], lp[10]};
+    T r[9]{};
+    T rb[2]{};
+    if (motion_step) {
+      math::to_matrix(quat6d(), r);
+      // The inclination correction sees the bias through the same low-pass as the accelerometer:
+      // filter R and R b alike, so the bias measured in motion is consistent with the correction.
+      // One filter of 11 channels (R, then R b's two horizontal rows): one start-up mean, one
+      // coefficient set.
+      T u[11];
+      for (int i = 0; i < 9; ++i) u[i] = r[i];
+      u[9] = r[0] * b.x + r[1] * b.y + r[2] * b.z;
+      u[10] = r[3] * b.x + r[4] * b.y + r[5] * b.z;
+      const T* lp = motion_lp_.step(u);
+      for (int i = 0; i < 9; ++i) r[i] = lp[i];
+      rb[0] = lp[9];
+      rb[1] = lp[10];
+    }
 
     T e[3]{};
     T w[3]{};
@@ -461,7 +475,7 @@ class Ahrs final : public Estimator<T> {
       e[1] = g.y - b.y;
       e[2] = g.z - b.z;
       w[0] = w[1] = w[2] = bias_rest_w_;
-    } else if (settings_.motion_bias_estimation && !state_.acc_rejected) {
+    } else if (motion_step && settings_.motion_bias_estimation && !state_.acc_rejected) {
       const T inv_dt = acc_inv_dt_;
       e[0] = -acc_e.y * inv_dt + rb[0] - (r[0] * b.x + r[1] * b.y + r[2] * b.z);
       e[1] = acc_e.x * inv_dt + rb[1] - (r[3] * b.x + r[4] * b.y + r[5] * b.z);
@@ -668,6 +682,9 @@ class Ahrs final : public Estimator<T> {
   T k_mag_init_{};
   T heading_var_rad2_{};  // variance of the random heading error
   std::uint64_t time_us_{0};
+  static constexpr float kMotionPeriodS = 0.036f;  // motion measurement period (8 samples at 224 Hz)
+  static constexpr int kMotionEveryMax = 8;        // at most every 8th sample (the rate measured)
+  int motion_every_{1}, motion_phase_{0};
   static constexpr int kHist = 8;  // gyro attitudes kept: the latency candidates
   Quat<T> hist_q_[kHist]{};
   int hist_head_{0}, hist_count_{0};
