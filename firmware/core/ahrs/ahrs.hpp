@@ -83,7 +83,7 @@ class Ahrs final : public Estimator<T> {
     if (gyro_saturated_) flags |= kFlagGyroSaturated;
     out.flags = flags;
     // Random part (integrated by the filter) plus the magnetometer's systematic floor.
-    T sigma = std::sqrt(heading_var_rad2_ + (have_mag_ ? hold_.floor2 : T(0)));
+    T sigma = math::sqrt(heading_var_rad2_ + (have_mag_ ? hold_.floor2 : T(0)));
     out.heading_accuracy_rad = sigma < kPi ? sigma : kPi;
     return out;
   }
@@ -98,13 +98,12 @@ class Ahrs final : public Estimator<T> {
     acc_lp_.reset();
     rest_gyro_lp_.reset();
     rest_acc_lp_.reset();
-    motion_r_lp_.reset();
-    motion_bias_lp_.reset();
+    motion_lp_.reset();
     mag_norm_dip_lp_.reset();
-    // The motion-bias measurement's and the rest detector's filters: their last bits are far
-    // below the sensor noise (the inclination filter keeps its compensated sum).
-    motion_r_lp_.set_compensated(false);
-    motion_bias_lp_.set_compensated(false);
+    // The motion-bias measurement's, the rest detector's and the field norm/dip filters: their
+    // last bits are far below the sensor noise (the inclination filter keeps its compensated sum).
+    mag_norm_dip_lp_.set_compensated(false);
+    motion_lp_.set_compensated(false);
     rest_gyro_lp_.set_compensated(false);
     rest_acc_lp_.set_compensated(false);
     configure_acc_filters(T(0.01));
@@ -124,6 +123,7 @@ class Ahrs final : public Estimator<T> {
     time_us_ = 0;
     have_acc_ = have_mag_ = false;
     hist_head_ = hist_count_ = 0;
+    motion_phase_ = 0;
     mag_latency_.reset();
     last_gyro_ = Vec3<T>{};
     gyro_saturated_ = false;
@@ -249,15 +249,21 @@ class Ahrs final : public Estimator<T> {
     acc_inv_dt_ = T(1) / dt;
     configure_acc_lp();
     rest_acc_lp_.configure(T(settings_.rest_filter_tau_s), dt);
-    motion_r_lp_.configure(T(settings_.tau_acc_s), dt);
-    motion_bias_lp_.configure(T(settings_.tau_acc_s), dt);
+    // The motion measurement (R and R b low-passed, then the Kalman rows) every motion_every_-th
+    // sample, ~36 ms apart: the low-pass's cutoff (0.075 Hz at tau_acc 3 s) is far below that rate,
+    // and the measurement noise below is scaled so that the steady-state covariance is the same.
+    // (Every sample, it costs a fifth of the MCU's instructions; BROAD's figures move by < 3e-4 deg.)
+    const T every = T(kMotionPeriodS) / dt;
+    motion_every_ = every >= T(kMotionEveryMax) ? kMotionEveryMax : (every >= T(1) ? int(every) : 1);
+    motion_lp_.configure(T(settings_.tau_acc_s), T(motion_every_) * dt);
     // Bias Kalman filter, per accelerometer update. The process noise lets the bias uncertainty
     // grow by 0.1 °/s per forgetting time; the measurement noise is chosen so that the steady-state
-    // covariance (updated every sample) equals the configured sigma: W = p^2 / V + p.
+    // covariance (predicted every sample, measured every n-th) equals the configured sigma:
+    // W = p^2 / (n V) + p (n = 1 at rest, motion_every_ in motion).
     // Magnitudes (rad^2/s^2): V ~ 1e-10, W ~ 1e-6, W/forgetting ~ 1e-2: inside float's range.
     bias_v_ = square(deg(0.1f)) * dt / T(settings_.bias_forgetting_time_s);
     const T p_motion = square(deg(settings_.bias_sigma_motion_deg_s));
-    bias_motion_w_ = square(p_motion) / bias_v_ + p_motion;
+    bias_motion_w_ = square(p_motion) / (T(motion_every_) * bias_v_) + p_motion;
     bias_vertical_w_ = bias_motion_w_ / (settings_.bias_vertical_forgetting > 1e-10f
                                              ? T(settings_.bias_vertical_forgetting) : T(1e-10f));
     const T p_rest = square(deg(settings_.bias_sigma_rest_deg_s));
@@ -328,14 +334,16 @@ class Ahrs final : public Estimator<T> {
     rest_gyro_lp_value_ = Vec3<T>{lp[0], lp[1], lp[2]};
     const T dev = square(g.x - lp[0]) + square(g.y - lp[1]) + square(g.z - lp[2]);
     const T clip = lim_.bias_clip;
-    if (dev >= lim_.rest_gyro2 || std::fabs(lp[0]) > clip ||
-        std::fabs(lp[1]) > clip || std::fabs(lp[2]) > clip || slow_rotation()) {
+    // Threshold tests as magnitude tests (dev >= threshold: dev is a sum of squares): integer
+    // comparisons on the MCU instead of float library calls.
+    if (!math::abs_below(dev, lim_.rest_gyro2) || math::abs_above(lp[0], clip) ||
+        math::abs_above(lp[1], clip) || math::abs_above(lp[2], clip) || slow_rotation()) {
       end_rest();
     }
     // Strapdown integration (exact for a constant rate over the step).
     const Vec3<T> w = g - state_.gyro_bias_rad_s;
     last_gyro_ = g;
-    if (dt > T(0)) {
+    if (math::positive(dt)) {
       if (state_.rest_hold) {
         // Held: the true rate is zero. Only the deviation from the rest mean is kept (bounded,
         // free of the bias), so the first instants of a motion are not lost when the hold ends.
@@ -355,9 +363,9 @@ class Ahrs final : public Estimator<T> {
       // with the rate.
       const T drift = state_.gyro_bias_sigma_rad_s + lim_.drift_floor;
       const T rot2 = lim_.scale_error2 * math::dot(w, w);  // (scale error x rate)^2: no square root
-      heading_var_rad2_ += dt * (T(2) * std::sqrt(heading_var_rad2_) * drift +
+      heading_var_rad2_ += dt * (T(2) * math::sqrt(heading_var_rad2_) * drift +
                                     rot2 * T(settings_.gyro_scale_error_correlation_s));
-      if (heading_var_rad2_ > kPi * kPi) heading_var_rad2_ = kPi * kPi;
+      if (math::abs_above(heading_var_rad2_, kPi * kPi)) heading_var_rad2_ = kPi * kPi;
     }
   }
 
@@ -374,7 +382,7 @@ class Ahrs final : public Estimator<T> {
       const T av[3] = {a.x, a.y, a.z};
       const T* lp = rest_acc_lp_.step(av);
       const T dev = square(a.x - lp[0]) + square(a.y - lp[1]) + square(a.z - lp[2]);
-      if (dev >= lim_.rest_acc2) {
+      if (!math::abs_below(dev, lim_.rest_acc2)) {
         end_rest();
       } else {
         rest_time_s_ += acc_dt_s_;
@@ -409,18 +417,18 @@ class Ahrs final : public Estimator<T> {
     const Vec3<T> acc_lp_i{lp[0], lp[1], lp[2]};
     Vec3<T> acc_e = math::rotate(q_acc_, acc_lp_i);
     const T n = math::norm(acc_e);
-    if (!(n > T(0))) return;
-    state_.acc_rejected = std::fabs(n - T(9.81)) > T(settings_.acc_rejection_m_s2);
-    acc_e = (T(1) / n) * acc_e;
+    if (!math::positive(n)) return;
+    state_.acc_rejected = math::abs_above(n - T(9.81), T(settings_.acc_rejection_m_s2));
+    acc_e = math::reciprocal(n) * acc_e;
 
     // Inclination correction: the smallest rotation that takes acc_e onto +z.
     if (!state_.acc_rejected) {
       // corr = (qw, cx, cy, 0) is unit; the product with its z = 0 written out (12 of the 16
       // multiplications), renormalised without a square root; one division for both components.
-      const T qw = std::sqrt((acc_e.z + T(1)) * T(0.5));
+      const T qw = math::sqrt((acc_e.z + T(1)) * T(0.5));
       T cw = T(0), cx = T(1), cy = T(0);  // upside down: half a turn about x
-      if (qw > T(1e-6)) {
-        const T half_inv = T(0.5) / qw;
+      if (math::abs_above(qw, T(1e-6))) {
+        const T half_inv = T(0.5) * math::reciprocal(qw);  // the same bits as 0.5 / qw
         cw = qw;
         cx = acc_e.y * half_inv;
         cy = -acc_e.x * half_inv;
@@ -437,17 +445,26 @@ class Ahrs final : public Estimator<T> {
     if (!settings_.motion_bias_estimation && !settings_.rest_bias_estimation) return;
     const Vec3<T> b = bias_.bias();
     const T clip = lim_.bias_clip;
+    const bool motion_step = ++motion_phase_ >= motion_every_;
+    if (motion_step) motion_phase_ = 0;
     // Rotation matrix of body -> E6.
-    T r[9];
-    math::to_matrix(quat6d(), r);
-    // The inclination correction sees the bias through the same low-pass as the accelerometer:
-    // filter R and R b alike, so the bias measured in motion is consistent with the correction.
-    T rb[2] = {r[0] * b.x + r[1] * b.y + r[2] * b.z, r[3] * b.x + r[4] * b.y + r[5] * b.z};
-    const T* rl = motion_r_lp_.step(r);
-    for (int i = 0; i < 9; ++i) r[i] = rl[i];
-    const T* rbl = motion_bias_lp_.step(rb);
-    rb[0] = rbl[0];
-    rb[1] = rbl[1];
+    T r[9]{};
+    T rb[2]{};
+    if (motion_step) {
+      math::to_matrix(quat6d(), r);
+      // The inclination correction sees the bias through the same low-pass as the accelerometer:
+      // filter R and R b alike, so the bias measured in motion is consistent with the correction.
+      // One filter of 11 channels (R, then R b's two horizontal rows): one start-up mean, one
+      // coefficient set.
+      T u[11];
+      for (int i = 0; i < 9; ++i) u[i] = r[i];
+      u[9] = r[0] * b.x + r[1] * b.y + r[2] * b.z;
+      u[10] = r[3] * b.x + r[4] * b.y + r[5] * b.z;
+      const T* lp = motion_lp_.step(u);
+      for (int i = 0; i < 9; ++i) r[i] = lp[i];
+      rb[0] = lp[9];
+      rb[1] = lp[10];
+    }
 
     T e[3]{};
     T w[3]{};
@@ -458,7 +475,7 @@ class Ahrs final : public Estimator<T> {
       e[1] = g.y - b.y;
       e[2] = g.z - b.z;
       w[0] = w[1] = w[2] = bias_rest_w_;
-    } else if (settings_.motion_bias_estimation && !state_.acc_rejected) {
+    } else if (motion_step && settings_.motion_bias_estimation && !state_.acc_rejected) {
       const T inv_dt = acc_inv_dt_;
       e[0] = -acc_e.y * inv_dt + rb[0] - (r[0] * b.x + r[1] * b.y + r[2] * b.z);
       e[1] = acc_e.x * inv_dt + rb[1] - (r[3] * b.x + r[4] * b.y + r[5] * b.z);
@@ -584,14 +601,14 @@ class Ahrs final : public Estimator<T> {
   void update_mag_disturbance(const Vec3<T>& mag_e, T dt) {
     const T n = math::norm(mag_e);
     // Dip as atan2 (asin would link another 750 B of libm on the MCU).
-    T nd[2] = {n, -math::atan2(mag_e.z, std::sqrt(mag_e.x * mag_e.x + mag_e.y * mag_e.y))};
+    T nd[2] = {n, -math::atan2(mag_e.z, math::sqrt(mag_e.x * mag_e.x + mag_e.y * mag_e.y))};
     const T* lp = mag_norm_dip_lp_.step(nd);
     nd[0] = lp[0];
     nd[1] = lp[1];
     const T dip_th = lim_.mag_dip;
     const T norm_th = norm_threshold(state_.mag_ref_dip_rad);
-    if (std::fabs(nd[0] - state_.mag_ref_norm_ut) < norm_th * state_.mag_ref_norm_ut &&
-        std::fabs(nd[1] - state_.mag_ref_dip_rad) < dip_th) {
+    if (math::abs_below(nd[0] - state_.mag_ref_norm_ut, norm_th * state_.mag_ref_norm_ut) &&
+        math::abs_below(nd[1] - state_.mag_ref_dip_rad, dip_th)) {
       mag_undisturbed_time_s_ += dt;
       if (mag_undisturbed_time_s_ >= T(settings_.mag_min_undisturbed_time_s)) {
         state_.mag_disturbed = false;
@@ -605,8 +622,8 @@ class Ahrs final : public Estimator<T> {
     // A new field that stays steady while the compass turns is the new normal (e.g. after the
     // compass was mounted somewhere else): accept it as the reference.
     const T cand_th = norm_threshold(mag_candidate_dip_);
-    if (std::fabs(nd[0] - mag_candidate_norm_) < cand_th * mag_candidate_norm_ &&
-        std::fabs(nd[1] - mag_candidate_dip_) < dip_th) {
+    if (math::abs_below(nd[0] - mag_candidate_norm_, cand_th * mag_candidate_norm_) &&
+        math::abs_below(nd[1] - mag_candidate_dip_, dip_th)) {
       // Turning proves the field is not a magnet that moves with us; the very first reference is
       // taken even at rest (a compass switched on on a desk must not stay rejected until moved).
       if (state_.mag_ref_norm_ut == T(0) ||
@@ -635,8 +652,8 @@ class Ahrs final : public Estimator<T> {
   Quat<T> q_acc_{};  // I -> E6
   SamplePeriod<T> gyro_period_, acc_period_, mag_period_;
   LowPass<T, 3> acc_lp_, rest_gyro_lp_, rest_acc_lp_;
-  LowPass<T, 9> motion_r_lp_;
-  LowPass<T, 2> motion_bias_lp_, mag_norm_dip_lp_;
+  LowPass<T, 11> motion_lp_;  // R body -> E6 and R b (horizontal rows), for the motion bias
+  LowPass<T, 2> mag_norm_dip_lp_;
   BiasKalman<T> bias_{};
   T bias_v_{}, bias_motion_w_{}, bias_vertical_w_{}, bias_rest_w_{};
   T k_mag_{}, k_mag_ref_{};
@@ -665,6 +682,9 @@ class Ahrs final : public Estimator<T> {
   T k_mag_init_{};
   T heading_var_rad2_{};  // variance of the random heading error
   std::uint64_t time_us_{0};
+  static constexpr float kMotionPeriodS = 0.036f;  // motion measurement period (8 samples at 224 Hz)
+  static constexpr int kMotionEveryMax = 8;        // at most every 8th sample (the rate measured)
+  int motion_every_{1}, motion_phase_{0};
   static constexpr int kHist = 8;  // gyro attitudes kept: the latency candidates
   Quat<T> hist_q_[kHist]{};
   int hist_head_{0}, hist_count_{0};

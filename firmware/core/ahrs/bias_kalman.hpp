@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "core/estimator.hpp"
+#include "core/math/elementary.hpp"
 
 namespace compass::core::ahrs {
 
@@ -43,7 +44,8 @@ class BiasKalman {
         ph[1] = p_[3] * hi[0] + p_[4] * hi[1] + p_[5] * hi[2];
         ph[2] = p_[6] * hi[0] + p_[7] * hi[1] + p_[8] * hi[2];
         s = hi[0] * ph[0] + hi[1] * ph[1] + hi[2] * ph[2] + w[i];
-        ei = e[i] - (hi[0] * (b_.x - b0.x) + hi[1] * (b_.y - b0.y) + hi[2] * (b_.z - b0.z));
+        // The first row sees the bias unmoved.
+        ei = i == 0 ? e[0] : e[i] - (hi[0] * (b_.x - b0.x) + hi[1] * (b_.y - b0.y) + hi[2] * (b_.z - b0.z));
       } else {
         ph[0] = p_[i];
         ph[1] = p_[3 + i];
@@ -52,8 +54,8 @@ class BiasKalman {
         const T db[3] = {b_.x - b0.x, b_.y - b0.y, b_.z - b0.z};
         ei = e[i] - db[i];
       }
-      if (!(s > T(0))) continue;
-      const T inv_s = T(1) / s;
+      if (!math::positive(s)) continue;
+      const T inv_s = math::reciprocal(s);
       const T k[3] = {ph[0] * inv_s, ph[1] * inv_s, ph[2] * inv_s};  // K = P h_i / s
       b_.x += k[0] * ei;
       b_.y += k[1] * ei;
@@ -71,11 +73,11 @@ class BiasKalman {
     T pmax = p_[0];
     if (p_[4] > pmax) pmax = p_[4];
     if (p_[8] > pmax) pmax = p_[8];
-    return std::sqrt(pmax > T(0) ? pmax : T(0));
+    return math::sqrt(pmax > T(0) ? pmax : T(0));
   }
 
  private:
-  static T clamp(T v, T limit) { return v > limit ? limit : (v < -limit ? -limit : v); }
+  static T clamp(T v, T limit) { return math::clamp_abs(v, limit); }
 
   Vec3<T> b_{};
   T p_[9]{};

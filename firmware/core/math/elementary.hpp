@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <initializer_list>
 
 namespace compass::core::math {
 
@@ -23,6 +24,44 @@ inline bool is_finite(float x) {
   return (bits & 0x7f800000u) != 0x7f800000u;
 }
 
+// Magnitude tests and clamps of the per-sample path. On an FPU-less core a float comparison is
+// a library call (~30 instructions); against a limit >= 0 the bits of |x| read as an integer
+// order as |x| does, so one integer comparison gives the same answer (NaN, above infinity's
+// bits, is kept out as the float comparison does). A negative limit takes the comparison.
+// Double: the comparisons. The limit is never NaN.
+inline bool abs_above(double x, double limit) { return std::fabs(x) > limit; }
+inline bool abs_below(double x, double limit) { return std::fabs(x) < limit; }
+inline bool positive(double x) { return x > 0.0; }
+inline double clamp_abs(double x, double limit) { return x > limit ? limit : (x < -limit ? -limit : x); }
+namespace detail {
+inline std::uint32_t bits_of(float x) {
+  std::uint32_t b;
+  std::memcpy(&b, &x, sizeof b);
+  return b;
+}
+constexpr std::uint32_t kSignBit = 0x80000000u, kInfBits = 0x7f800000u;
+}  // namespace detail
+inline bool abs_above(float x, float limit) {
+  const std::uint32_t l = detail::bits_of(limit);
+  if (l & detail::kSignBit) return std::fabs(x) > limit;
+  const std::uint32_t a = detail::bits_of(x) & ~detail::kSignBit;
+  return a > l && a <= detail::kInfBits;
+}
+inline bool abs_below(float x, float limit) {
+  const std::uint32_t l = detail::bits_of(limit);
+  if (l & detail::kSignBit) return std::fabs(x) < limit;
+  return (detail::bits_of(x) & ~detail::kSignBit) < l;
+}
+inline bool positive(float x) {
+  const std::uint32_t b = detail::bits_of(x);  // sign clear, not +0, not NaN
+  return b != 0 && b <= detail::kInfBits;
+}
+inline float clamp_abs(float x, float limit) {
+  if (!abs_above(x, limit)) return x;  // within, or NaN
+  return std::signbit(x) ? -limit : limit;
+}
+
+inline double sqrt(double x) { return std::sqrt(x); }
 inline double sin(double x) { return std::sin(x); }
 inline double cos(double x) { return std::cos(x); }
 inline double exp(double x) { return std::exp(x); }
@@ -83,7 +122,100 @@ inline float exp_reduced(float x, int& k) {
   return 1.0f + expm1_kernel(r);
 }
 
+// Square root of a float, correctly rounded (the same bits as IEEE sqrt), in integer
+// arithmetic: newlib's sqrtf finds the root one bit per iteration (~300 instructions on the
+// Cortex-M3), this takes ~60 with the core's hardware integer division. x = M 2^E with E even
+// and M in [2^23, 2^25); the 16-bit root of M 2^7 by two Newton steps, one more step to 24
+// bits, then the rounding decided exactly on (2S +- 1)^2 against 4 M 2^23 in 64 bits.
+// Zero, subnormals, negatives, infinity and NaN go to std::sqrt (none is a per-sample value).
+inline float sqrt_integer(float x) {
+  std::uint32_t b;
+  std::memcpy(&b, &x, sizeof b);
+  const std::uint32_t exp_field = b >> 23;  // sign included: negatives fail the range test
+  if (exp_field == 0 || exp_field >= 0xff) return std::sqrt(x);
+  int e = int(exp_field) - 127;
+  std::uint32_t m = (b & 0x7fffffu) | 0x800000u;
+  if (e & 1) {
+    m <<= 1;
+    --e;
+  }
+  const std::uint32_t y = m << 7;  // M 2^7 in [2^30, 2^32): sqrt in [2^15, 2^16)
+  std::uint32_t s = (y >> 15) / 3u + 22762u;  // chord of sqrt on [1, 4) raised by 0.028: within 3 %
+  s = (s + y / s) >> 1;
+  s = (s + y / s) >> 1;  // within 1e-7: floor(sqrt(y)) or one off
+  if (s > 0xffffu) s = 0xffffu;  // s * s in 32 bits
+  while (s * s > y) --s;
+  std::uint32_t rem = y - s * s;
+  while (rem >= 2u * s + 1u) {
+    rem -= 2u * s + 1u;
+    ++s;
+  }
+  // sqrt(y 2^16) = 2^8 sqrt(s^2 + rem) ~ 2^8 s + 2^7 rem / s (rem <= 2s: second-order term < 0.01).
+  std::uint32_t root = (s << 8) + (rem << 7) / s;
+  const std::uint64_t r4 = std::uint64_t(y) << 18;  // 4 M 2^23
+  while (std::uint64_t(2u * root + 1u) * (2u * root + 1u) <= r4) ++root;
+  while (std::uint64_t(2u * root - 1u) * (2u * root - 1u) > r4) --root;
+  // root in [2^23, 2^24] carries the leading bit into the exponent field (2^24: the next binade).
+  const std::uint32_t bits = (std::uint32_t(e / 2 + 126) << 23) + root;
+  float r;
+  std::memcpy(&r, &bits, sizeof r);
+  return r;
+}
+
+// 1 / x for a float, correctly rounded (the same bits as the division), in integer arithmetic:
+// 2^48 / M for the mantissa M in [2^23, 2^24) by four steps of the core's 32-bit hardware
+// division (31, 8, 8 and 1 bits), then rounding to nearest from the last bit and the remainder
+// (~40 instructions; libgcc's float division ~120). A tie cannot occur (M would be a power of
+// two, whose reciprocal is exact). Zero, subnormals, infinity, NaN and |x| >= 2^126 (a
+// subnormal result) go to the division.
+inline float reciprocal_integer(float x) {
+  std::uint32_t b;
+  std::memcpy(&b, &x, sizeof b);
+  const std::uint32_t sign = b & 0x80000000u;
+  const std::uint32_t exp_field = (b >> 23) & 0xffu;
+  if (exp_field == 0 || exp_field >= 253) return 1.0f / x;
+  const int e = int(exp_field) - 127;
+  const std::uint32_t m = (b & 0x7fffffu) | 0x800000u;
+  std::uint32_t bits;
+  if (m == 0x800000u) {
+    bits = sign | (std::uint32_t(127 - e) << 23);  // a power of two
+  } else {
+    std::uint32_t q = (1u << 31) / m, r = (1u << 31) - q * m;
+    for (int shift : {8, 8, 1}) {
+      const std::uint32_t n = r << shift, d = n / m;
+      q = (q << shift) | d;
+      r = n - d * m;
+    }
+    // q = floor(2^48 / M) in (2^24, 2^25): 24 bits of the result and one guard bit.
+    std::uint32_t mant = q >> 1;
+    if ((q & 1u) && (r != 0 || (mant & 1u))) ++mant;
+    bits = sign | ((std::uint32_t(125 - e) << 23) + mant);  // mant's leading bit adds 1 to the exponent
+  }
+  float out;
+  std::memcpy(&out, &bits, sizeof out);
+  return out;
+}
+
 }  // namespace detail
+
+// 1 / x: without an FPU in integer arithmetic (above), with one the division.
+inline double reciprocal(double x) { return 1.0 / x; }
+inline float reciprocal(float x) {
+#if defined(__arm__) && !defined(__ARM_FP)
+  return detail::reciprocal_integer(x);
+#else
+  return 1.0f / x;
+#endif
+}
+
+// Without an FPU, the integer square root above; with one, the instruction.
+inline float sqrt(float x) {
+#if defined(__arm__) && !defined(__ARM_FP)
+  return detail::sqrt_integer(x);
+#else
+  return std::sqrt(x);
+#endif
+}
 
 inline float sin(float x) {
   if (std::fabs(x) <= 0.785398163f) return detail::sin_kernel(x);  // the common case: no reduction

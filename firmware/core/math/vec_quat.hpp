@@ -32,7 +32,7 @@ constexpr Vec3<T> cross(const Vec3<T>& a, const Vec3<T>& b) {
 }
 template <typename T>
 T norm(const Vec3<T>& a) {
-  return std::sqrt(dot(a, a));
+  return math::sqrt(dot(a, a));
 }
 template <typename T>
 constexpr T square(T v) {
@@ -53,7 +53,7 @@ constexpr Quat<T> conjugate(const Quat<T>& q) {
 }
 template <typename T>
 Quat<T> normalized(const Quat<T>& q) {
-  const T n = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+  const T n = math::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
   if (!(n > T(0))) return Quat<T>{};
   const T inv = T(1) / n;
   return {q.w * inv, q.x * inv, q.y * inv, q.z * inv};
@@ -85,13 +85,21 @@ Quat<T> from_rotation_vector(const Vec3<T>& rv) {
 template <typename T>
 Quat<T> from_small_rotation_vector(const Vec3<T>& rv) {
   const T a2 = dot(rv, rv);
-  if (!(a2 < T(0.04))) return from_rotation_vector(rv);
-  const T x = T(0.25) * a2;  // (a/2)^2 <= 0.01: the next terms are below 1e-17
-  const T c = T(1) + x * (T(-1) / T(2) + x * (T(1) / T(24) + x * (T(-1) / T(720) +
-              x * (T(1) / T(40320) + x * (T(-1) / T(3628800))))));
-  const T s = T(0.5) * (T(1) + x * (T(-1) / T(6) + x * (T(1) / T(120) + x * (T(-1) / T(5040) +
-              x * (T(1) / T(362880))))));
-  return {c, s * rv.x, s * rv.y, s * rv.z};
+  if (!abs_below(a2, T(0.04))) return from_rotation_vector(rv);
+  const T x = T(0.25) * a2;  // (a/2)^2 <= 0.01
+  if constexpr (std::numeric_limits<T>::digits <= 24) {
+    // Float: the terms in x^3 are below 1.4e-9, under half an ulp of 1 (3e-8).
+    const T c = T(1) + x * (T(-1) / T(2) + x * (T(1) / T(24)));
+    const T s = T(0.5) * (T(1) + x * (T(-1) / T(6) + x * (T(1) / T(120))));
+    return {c, s * rv.x, s * rv.y, s * rv.z};
+  } else {
+    // The next terms are below 1e-17.
+    const T c = T(1) + x * (T(-1) / T(2) + x * (T(1) / T(24) + x * (T(-1) / T(720) +
+                x * (T(1) / T(40320) + x * (T(-1) / T(3628800))))));
+    const T s = T(0.5) * (T(1) + x * (T(-1) / T(6) + x * (T(1) / T(120) + x * (T(-1) / T(5040) +
+                x * (T(1) / T(362880))))));
+    return {c, s * rv.x, s * rv.y, s * rv.z};
+  }
 }
 // q / |q| for a q that is unit up to rounding (a product of unit quaternions, a blend of two
 // close ones): one Newton step of 1/sqrt from 1, (3 - |q|^2) / 2, which is exact to rounding
@@ -101,7 +109,9 @@ template <typename T>
 Quat<T> renormalized(const Quat<T>& q) {
   const T n2 = q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z;
   const T e = n2 - T(1);
-  if (!(e * e < std::numeric_limits<T>::epsilon())) return normalized(q);
+  // |e| < 2^-(digits/2), about sqrt(epsilon): error below 3/8 ulp.
+  constexpr T limit = T(1) / T(1ull << (std::numeric_limits<T>::digits / 2));
+  if (!abs_below(e, limit)) return normalized(q);
   const T inv = T(1) - T(0.5) * e;
   return {q.w * inv, q.x * inv, q.y * inv, q.z * inv};
 }
@@ -109,18 +119,21 @@ Quat<T> renormalized(const Quat<T>& q) {
 // at 9 multiplications each instead of the 18 of rotate().
 template <typename T>
 void to_matrix(const Quat<T>& q, T (&r)[9]) {
-  const T xx = q.x * q.x, yy = q.y * q.y, zz = q.z * q.z;
-  const T xy = q.x * q.y, xz = q.x * q.z, yz = q.y * q.z;
-  const T wx = q.w * q.x, wy = q.w * q.y, wz = q.w * q.z;
-  r[0] = T(1) - 2 * (yy + zz);
-  r[1] = 2 * (xy - wz);
-  r[2] = 2 * (xz + wy);
-  r[3] = 2 * (xy + wz);
-  r[4] = T(1) - 2 * (xx + zz);
-  r[5] = 2 * (yz - wx);
-  r[6] = 2 * (xz - wy);
-  r[7] = 2 * (yz + wx);
-  r[8] = T(1) - 2 * (xx + yy);
+  // The factor 2 taken into one operand of each product (3 additions instead of 9
+  // multiplications by 2; doubling is exact, so the bits are those of 2 (a b)).
+  const T x2 = q.x + q.x, y2 = q.y + q.y, z2 = q.z + q.z;
+  const T xx = q.x * x2, yy = q.y * y2, zz = q.z * z2;
+  const T xy = q.x * y2, xz = q.x * z2, yz = q.y * z2;
+  const T wx = q.w * x2, wy = q.w * y2, wz = q.w * z2;
+  r[0] = T(1) - (yy + zz);
+  r[1] = xy - wz;
+  r[2] = xz + wy;
+  r[3] = xy + wz;
+  r[4] = T(1) - (xx + zz);
+  r[5] = yz - wx;
+  r[6] = xz - wy;
+  r[7] = yz + wx;
+  r[8] = T(1) - (xx + yy);
 }
 template <typename T>
 constexpr Vec3<T> mul(const T (&r)[9], const Vec3<T>& v) {
