@@ -1,20 +1,13 @@
 #include "in_run_parameters.hpp"
 
-#include <cmath>
-#include <cstddef>
-#include <cstdlib>
-#include <iterator>
+#include "study_parameter.hpp"
 
 namespace compass::eval {
 namespace {
 
 // The in-run calibration's parameters --in-run may set, for studies such as leave-one-out (the
 // defaults are the frozen ones).
-struct InRunParameter {
-  const char* name;
-  double fusion::InRunCalibrationSettings::*value;
-  std::size_t fusion::InRunCalibrationSettings::*count;  // a whole number instead (value null)
-};
+using InRunParameter = StudyParameter<fusion::InRunCalibrationSettings>;
 constexpr InRunParameter kInRunParameters[] = {
     {"spread_threshold", &fusion::InRunCalibrationSettings::spread_threshold, nullptr},
     {"change_time_s", &fusion::InRunCalibrationSettings::change_time_s, nullptr},
@@ -42,32 +35,7 @@ constexpr InRunParameter kInRunParameters[] = {
 
 // NAME=VALUE into `settings`; false with *why set when the name or the value is not one.
 bool set_in_run_parameter(const std::string& text, fusion::InRunCalibrationSettings& settings, std::string* why) {
-  const auto eq = text.find('=');
-  const std::string name = text.substr(0, eq);
-  for (const InRunParameter& p : kInRunParameters) {
-    if (name != p.name) continue;
-    char* end = nullptr;
-    const std::string value = eq == std::string::npos ? "" : text.substr(eq + 1);
-    const double v = std::strtod(value.c_str(), &end);
-    if (value.empty() || *end != '\0' || !std::isfinite(v) || v < 0) {
-      *why = "--in-run " + text + ": the value must be a number >= 0";
-      return false;
-    }
-    if (p.value == nullptr) {
-      if (v != std::floor(v) || v > 1e6) {
-        *why = "--in-run " + text + ": the value must be a whole number of samples (at most 1e6)";
-        return false;
-      }
-      settings.*p.count = std::size_t(v);
-      return true;
-    }
-    settings.*p.value = v;
-    return true;
-  }
-  *why = "--in-run " + text + ": unknown parameter '" + name + "' (";
-  for (const InRunParameter& p : kInRunParameters) *why += std::string(p.name) + (&p == std::end(kInRunParameters) - 1 ? ")" : ", ");
-  return false;
+  return set_study_parameter("--in-run", text, kInRunParameters, settings, why);
 }
-
 
 }  // namespace compass::eval
