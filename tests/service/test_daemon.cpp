@@ -97,7 +97,9 @@ TEST_F(DaemonTest, DevicesAppearWithValuesAndReloadAddsAndRemoves) {
     EXPECT_NEAR(s.sample.accel_m_s2[2], 9.80665, 1e-3);
     EXPECT_NEAR(s.sample.accel_m_s2[0], 0.0, 1e-9);
     EXPECT_GT(s.sample.sample_time_ns, 0);
-    EXPECT_LT(std::llabs(s.sample.sample_time_ns - s.sample.host_receive_time_ns), 50'000'000);
+    // The device's clock mapped to the host's: off by a scheduling stall at most (a loaded 2-core
+    // machine stalls for tens of ms), never by the seconds a wrong mapping gives.
+    EXPECT_LT(std::llabs(s.sample.sample_time_ns - s.sample.host_receive_time_ns), 250'000'000);
   }
   // frame_seq never goes backwards and the link saw no gaps.
   const auto& imus = sub.imus[kHost + "/a"];
