@@ -36,6 +36,13 @@ void sink(void*, const dds_log_data_t* data) {
 }
 }  // namespace
 
-void install_dds_log_sink() { dds_set_log_sink(&sink, nullptr); }
+void install_dds_log_sink() {
+  dds_set_log_sink(&sink, nullptr);
+  // A profile's <Tracing> (compassd's own LAN and security profiles send warnings there, for the
+  // programs that keep Cyclone's stderr) would print each warning a second time, raw, around this
+  // log. Cyclone writes a line once when both sinks are the same function and argument; what only
+  // the trace asks for (finer verbosity) arrives here as debug.
+  dds_set_trace_sink(&sink, nullptr);
+}
 
 }  // namespace compass::service

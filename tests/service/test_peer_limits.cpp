@@ -6,6 +6,10 @@
 #include <gtest/gtest.h>
 #include <spdlog/sinks/ostream_sink.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -194,4 +198,41 @@ TEST(DdsLogSink, CycloneWarningsGoThroughSpdlogWithoutItsHeader) {
   EXPECT_NE(text.find("cyclone dds: "), std::string::npos) << text;
   EXPECT_NE(text.find("'NetworkInterfaceAddress': deprecated element"), std::string::npos) << text;
   EXPECT_EQ(text.find("cyclone dds: config: //CycloneDDS/Domain/General"), 0u) << "Cyclone's header kept: " << text;
+}
+
+TEST(DdsLogSink, ATracingProfileWritesNothingRawToStderr) {
+  // Cyclone's trace with output to stderr, as deploy/cyclonedds/lan.xml and compass-pki's profiles
+  // have it: with the sink installed, none of its lines (header "1797488847.379830 [0] thread:")
+  // may reach stderr around compassd's log.
+  install_dds_log_sink();
+  char path[] = "/tmp/compass-stderr-XXXXXX";
+  const int capture = ::mkstemp(path);
+  ASSERT_GE(capture, 0);
+  std::fflush(stderr);
+  const int saved = ::dup(STDERR_FILENO);
+  ::dup2(capture, STDERR_FILENO);
+  {
+    compass::bridge::BridgeDomainSettings s;
+    s.domain_id = static_cast<dds_domainid_t>(20 + getpid() % 200);
+    s.cyclone_config =
+        "<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast>"
+        "</General><Discovery><ParticipantIndex>auto</ParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers>"
+        "</Discovery><Tracing><Verbosity>config</Verbosity><OutputFile>stderr</OutputFile></Tracing>";
+    compass::bridge::BridgeDomain domain(s);
+  }
+  std::fflush(stderr);
+  ::dup2(saved, STDERR_FILENO);
+  ::close(saved);
+  ::close(capture);
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::remove(path);
+  std::istringstream lines(text.str());
+  for (std::string line; std::getline(lines, line);) {
+    const auto bracket = line.find(" [");
+    const bool cyclone_header = !line.empty() && std::isdigit(static_cast<unsigned char>(line[0])) &&
+                                bracket != std::string::npos && bracket < 24 && line.find('.') < bracket;
+    EXPECT_FALSE(cyclone_header) << line;
+  }
 }
