@@ -68,6 +68,19 @@ struct HostFusion::Impl {
     return 0.0;
   }
   HeadingAccuracyParts heading_accuracy_parts(const core::EstimatorOutput<double>& out) const;
+  // The attitude q (at the IMU sample of time_us, gyro the calibrated rate) turned back to the
+  // pending field sample's instant, the learned magnetometer latency included: as the estimator
+  // compares the field with it.
+  core::Quat<double> at_field_instant(const core::Quat<double>& q, const core::Vec3<double>& gyro,
+                                      std::uint64_t time_us) const {
+    const auto& st = ahrs.state();
+    const core::Vec3<double> w = {gyro.x - st.gyro_bias_rad_s.x, gyro.y - st.gyro_bias_rad_s.y,
+                                  gyro.z - st.gyro_bias_rad_s.z};
+    const double lag_s = st.mag_latency_s + (double(time_us) - double(pending_mag.time_us)) * 1e-6;
+    using core::math::operator*;
+    return core::math::normalized(
+        q * core::math::from_rotation_vector(core::Vec3<double>{-lag_s * w.x, -lag_s * w.y, -lag_s * w.z}));
+  }
 };
 
 HeadingAccuracyParts HostFusion::Impl::heading_accuracy_parts(const core::EstimatorOutput<double>& out) const {
@@ -153,12 +166,7 @@ void HostFusion::feed_imu(std::uint64_t time_us, const Vec3d& acc_m_s2, const Ve
       // estimator compares them.
       const core::EstimatorOutput<double> o = m.ahrs.output();
       const auto& st = m.ahrs.state();
-      const core::Vec3<double> w = {in.gyro_rad_s.value.x - st.gyro_bias_rad_s.x, in.gyro_rad_s.value.y - st.gyro_bias_rad_s.y,
-                                    in.gyro_rad_s.value.z - st.gyro_bias_rad_s.z};
-      const double lag_s = st.mag_latency_s + (double(time_us) - double(m.pending_mag.time_us)) * 1e-6;
-      using core::math::operator*;
-      const core::Quat<double> q = core::math::normalized(
-          o.q_body_to_enu * core::math::from_rotation_vector(core::Vec3<double>{-lag_s * w.x, -lag_s * w.y, -lag_s * w.z}));
+      const core::Quat<double> q = m.at_field_instant(o.q_body_to_enu, in.gyro_rad_s.value, time_us);
       const double qo[4] = {q.w, q.x, q.y, q.z};
       const double mag_dt_s = m.have_accuracy_mag ? (double(m.pending_mag.time_us) - double(m.accuracy_mag_us)) * 1e-6 : 0.0;
       m.have_accuracy_mag = true;
@@ -169,14 +177,8 @@ void HostFusion::feed_imu(std::uint64_t time_us, const Vec3d& acc_m_s2, const Ve
   }
   if (mag_now && m.horizontal_ut() > 0) m.known_horizontal_ut = m.horizontal_ut();
   if (mag_now && m.in_run_active && (m.ahrs.output().flags & core::kFlagInitialising) == 0) {
-    // The field sample meets the gyro's attitude of its instant (the learned latency back).
-    core::Quat<double> q = m.ahrs.quat6d();
-    const auto& st = m.ahrs.state();
-    const core::Vec3<double> w = {in.gyro_rad_s.value.x - st.gyro_bias_rad_s.x, in.gyro_rad_s.value.y - st.gyro_bias_rad_s.y,
-                                  in.gyro_rad_s.value.z - st.gyro_bias_rad_s.z};
-    const double lag_s = st.mag_latency_s + (double(time_us) - double(m.pending_mag.time_us)) * 1e-6;
-    using core::math::operator*;
-    q = core::math::normalized(q * core::math::from_rotation_vector(core::Vec3<double>{-lag_s * w.x, -lag_s * w.y, -lag_s * w.z}));
+    // The field sample meets the gyro's attitude of its instant.
+    const core::Quat<double> q = m.at_field_instant(m.ahrs.quat6d(), in.gyro_rad_s.value, time_us);
     const double qa[4] = {q.w, q.x, q.y, q.z};
     const InRunCalibrationOutput r = m.in_run.update(m.pending_mag.time_us, m.pending_stored_cal, qa);
     if (r.new_estimate) {

@@ -214,10 +214,8 @@ TEST(DdsLogSink, ATracingProfileWritesNothingRawToStderr) {
   {
     compass::bridge::BridgeDomainSettings s;
     s.domain_id = static_cast<dds_domainid_t>(20 + getpid() % 200);
-    s.cyclone_config =
-        "<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast>"
-        "</General><Discovery><ParticipantIndex>auto</ParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers>"
-        "</Discovery><Tracing><Verbosity>config</Verbosity><OutputFile>stderr</OutputFile></Tracing>";
+    s.cyclone_config = std::string(inline_loopback_profile()) +
+                       "<Tracing><Verbosity>config</Verbosity><OutputFile>stderr</OutputFile></Tracing>";
     compass::bridge::BridgeDomain domain(s);
   }
   std::fflush(stderr);
