@@ -8,9 +8,6 @@ namespace compass::fusion {
 namespace {
 
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
-// The recent-window fit runs once per this many history samples (its cost stays a fraction of
-// the whole-history fit's).
-constexpr std::size_t kRecentFitEvery = 5;
 
 // Body -> world rotation matrix of a unit quaternion (w, x, y, z).
 Eigen::Matrix3d rotation(const double q[4]) {
@@ -44,7 +41,6 @@ void InRunCalibration::reset(bool calibrated, InRunCalibrationMode mode) {
   spread_ut_ = field_ut_ = inconsistent_s_ = inconsistent_since_s_ = 0;
   change_pending_ = hold_ = false;
   change_t_s_ = 0;
-  recent_pushes_ = recent_significant_ = 0;
   calibrated_ = calibrated;
   mode_ = mode;
   state_ = mode == InRunCalibrationMode::kOff ? InRunCalibrationState::kOff : InRunCalibrationState::kConverging;
@@ -114,38 +110,7 @@ InRunCalibrationOutput InRunCalibration::update(std::uint64_t time_us, const Vec
            (!history_.empty() && t_s - history_.front().t_s > settings_.history_s))
       history_.pop_front();
   }
-  // On a stored calibration, a change of iron too small to spread the field: the recent samples
-  // fitted alone (the whole history still holds the old iron and would find only part of it).
-  bool taken = false;
-  if (pushed && calibrated_ && !change_pending_ && state_ == InRunCalibrationState::kConverged &&
-      settings_.recent_samples >= settings_.min_samples && history_.size() >= settings_.recent_samples &&
-      ++recent_pushes_ >= kRecentFitEvery) {
-    recent_pushes_ = 0;
-    const std::size_t first = history_.size() - settings_.recent_samples;
-    const Fit f = fit(first);
-    const double b = field_ut_ > 1.0 ? field_ut_ : 1.0;
-    const double needed = std::max(settings_.update_threshold_significant * b, 3.0 * f.sigma_h_ut);
-    const Vec3d diff{f.h[0] - used_[0], f.h[1] - used_[1], f.h[2] - used_[2]};
-    const bool significant = f.ok && f.residual_ut <= residual_limit_ut() && norm3(diff) > needed &&
-                             f.residual_ut <= settings_.significance_ratio * f.residual_used_ut;
-    recent_significant_ = significant ? recent_significant_ + 1 : 0;
-    if (recent_significant_ >= settings_.significance_checks) {
-      recent_significant_ = 0;
-      // What the stored calibration explains as well is not learned: back to it.
-      used_ = norm3(f.h) <= needed ? Vec3d{0, 0, 0} : f.h;
-      ++generation_;
-      out.new_estimate = true;
-      out.change_ut = norm3(diff);
-      used_sigma_ut_ = f.sigma_h_ut;
-      used_residual_ut_ = f.residual_ut;
-      // The older samples hold the old iron.
-      const double since = history_[first].t_s;
-      while (!history_.empty() && history_.front().t_s < since) history_.pop_front();
-      taken = true;
-    }
-  }
-  if (!taken && pushed &&
-      history_.size() >= (change_pending_ && calibrated_ ? settings_.min_samples_change : settings_.min_samples)) {
+  if (pushed && history_.size() >= (change_pending_ && calibrated_ ? settings_.min_samples_change : settings_.min_samples)) {
     const Fit f = fit();
     const double b = field_ut_ > 1.0 ? field_ut_ : 1.0;
     if (f.ok) {
@@ -200,23 +165,20 @@ InRunCalibrationOutput InRunCalibration::update(std::uint64_t time_us, const Vec
   return out;
 }
 
-InRunCalibration::Fit InRunCalibration::fit(std::size_t first) const {
+InRunCalibration::Fit InRunCalibration::fit() const {
   Fit f{};
-  const std::size_t count = first < history_.size() ? history_.size() - first : 0;
+  const std::size_t count = history_.size();
   if (count < settings_.min_samples) return f;
-  const auto begin = history_.begin() + std::ptrdiff_t(first);
   // Unknowns x = (h, c, bz): |m - h|^2 = B^2 written as (m / B) h + c = |m|^2 / (2B), and
   // up (m - h) = bz. Both rows are in µT near the solution.
   double b = 0;
-  for (auto it = begin; it != history_.end(); ++it)
-    b += norm3({it->m[0] - used_[0], it->m[1] - used_[1], it->m[2] - used_[2]});
+  for (const Sample& s : history_) b += norm3({s.m[0] - used_[0], s.m[1] - used_[1], s.m[2] - used_[2]});
   b /= double(count);
   if (!(b > 1.0)) return f;
   Eigen::Matrix<double, 5, 5> a = Eigen::Matrix<double, 5, 5>::Zero();
   Eigen::Matrix<double, 5, 1> y = Eigen::Matrix<double, 5, 1>::Zero();
   Eigen::Vector3d up_mean = Eigen::Vector3d::Zero();
-  for (auto it = begin; it != history_.end(); ++it) {
-    const Sample& s = *it;
+  for (const Sample& s : history_) {
     const Eigen::Vector3d m(s.m[0], s.m[1], s.m[2]);
     const Eigen::Vector3d up(s.up[0], s.up[1], s.up[2]);
     Eigen::Matrix<double, 5, 1> rn, rv;
@@ -233,8 +195,7 @@ InRunCalibration::Fit InRunCalibration::fit(std::size_t first) const {
   };
   auto rms = [&](const Eigen::Matrix<double, 5, 1>& x) {
     double sum = 0;
-    for (auto it = begin; it != history_.end(); ++it) {
-      const Sample& s = *it;
+    for (const Sample& s : history_) {
       const Eigen::Vector3d m(s.m[0], s.m[1], s.m[2]);
       const Eigen::Vector3d up(s.up[0], s.up[1], s.up[2]);
       const double en = m.dot(x.head<3>()) / b + x(3) - m.squaredNorm() / (2 * b);
@@ -264,8 +225,7 @@ InRunCalibration::Fit InRunCalibration::fit(std::size_t first) const {
   Eigen::Matrix<double, 5, 1> xu;
   xu.head<3>() = Eigen::Vector3d(used_[0], used_[1], used_[2]);
   double c = 0, bz = 0;
-  for (auto it = begin; it != history_.end(); ++it) {
-    const Sample& s = *it;
+  for (const Sample& s : history_) {
     const Eigen::Vector3d m(s.m[0], s.m[1], s.m[2]);
     const Eigen::Vector3d up(s.up[0], s.up[1], s.up[2]);
     c += m.squaredNorm() / (2 * b) - m.dot(xu.head<3>()) / b;

@@ -73,7 +73,7 @@ class InRunCalibration {
     double residual_used_ut{0};  // the same misfit with the hard iron in use
     double sigma_h_ut{0};   // largest 1-sigma of h across the body's mean horizontal plane
   };
-  Fit fit(std::size_t first = 0) const;  // over history_[first..]
+  Fit fit() const;
   double residual_limit_ut() const {
     return calibrated_ ? settings_.residual_limit_calibrated_ut : settings_.residual_limit_ut;
   }
@@ -101,8 +101,6 @@ class InRunCalibration {
   bool change_pending_{false};
   double change_t_s_{0};
   bool hold_{false};
-  // The recent-window test: samples pushed since its last fit, fits in a row that found a change.
-  std::size_t recent_pushes_{0}, recent_significant_{0};
 };
 
 }  // namespace compass::fusion

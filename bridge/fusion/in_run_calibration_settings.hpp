@@ -50,17 +50,6 @@ struct InRunCalibrationSettings {
   // On top of a stored calibration only iron it clearly misses is learned (a magnet that came
   // with the compass): smaller offsets are the stored fit's own residual.
   double update_threshold_calibrated{0.1};
-  // A change of iron too small for the consistency test (a magnet a few centimetres away spreads
-  // the field by less than spread_threshold): on a stored calibration the last recent_samples
-  // history samples are fitted alone every few samples, and a hard iron that differs from the one
-  // in use by more than update_threshold_significant |B| (and 3 sigma), with a misfit at most
-  // significance_ratio of the one in use, in significance_checks fits in a row, is taken.
-  // Off: against a stored calibration with a realistic residual, a fit over part of the sphere
-  // finds offsets of a few µT that are not iron, as large as the magnets it is meant to find.
-  std::size_t recent_samples{0};      // 0: no such test
-  double update_threshold_significant{0.03};
-  double significance_ratio{0.7};
-  std::size_t significance_checks{3};
 };
 
 }  // namespace compass::fusion

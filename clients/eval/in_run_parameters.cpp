@@ -25,10 +25,6 @@ constexpr InRunParameter kInRunParameters[] = {
     {"history_samples_calibrated", nullptr, &fusion::InRunCalibrationSettings::history_samples_calibrated},
     {"min_samples", nullptr, &fusion::InRunCalibrationSettings::min_samples},
     {"min_samples_change", nullptr, &fusion::InRunCalibrationSettings::min_samples_change},
-    {"recent_samples", nullptr, &fusion::InRunCalibrationSettings::recent_samples},
-    {"update_threshold_significant", &fusion::InRunCalibrationSettings::update_threshold_significant, nullptr},
-    {"significance_ratio", &fusion::InRunCalibrationSettings::significance_ratio, nullptr},
-    {"significance_checks", nullptr, &fusion::InRunCalibrationSettings::significance_checks},
 };
 
 }  // namespace

@@ -12,8 +12,7 @@ inline constexpr const char* kInRunParameterHelp =
     "set an in-run calibration parameter, NAME=VALUE (spread_threshold, change_time_s, max_hold_s, "
     "converged_sigma, residual_limit_ut, residual_limit_calibrated_ut, update_threshold, "
     "update_threshold_calibrated, sample_spacing_deg, history_s, prior_sigma_calibrated, improvement_ratio, "
-    "history_samples, history_samples_calibrated, min_samples, min_samples_change, recent_samples, "
-    "update_threshold_significant, significance_ratio, significance_checks); for studies, the defaults are "
+    "history_samples, history_samples_calibrated, min_samples, min_samples_change); for studies, the defaults are "
     "the frozen ones";
 
 // NAME=VALUE into `settings`; false with *why set when the name or the value is not one.
