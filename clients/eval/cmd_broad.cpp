@@ -1,5 +1,5 @@
 // compass-eval broad FILE.csv[.gz]... [--estimator host|device|thesis|thesis_static] [--in-run NAME=VALUE]...
-//                    [--accuracy NAME=VALUE]... [--trace-dir DIR]
+//                    [--accuracy NAME=VALUE]... [--trace-dir DIR] [--add-hard-iron=X,Y,Z]
 // Runs an estimator over BROAD trials (declination 0, identity calibration: BROAD's field is
 // calibrated and its y axis points to magnetic north) and prints one JSON line per trial, then
 // the mean. host = the host fusion as compassd runs it (the AHRS in double, in-run calibration,
@@ -63,7 +63,18 @@ struct BroadOptions {
   std::vector<std::string> in_run;  // NAME=VALUE
   std::vector<std::string> accuracy;  // NAME=VALUE
   std::string trace_dir;
+  // µT, sensor frame, added to every magnetometer sample: the trial as it would read with a magnet
+  // attached to the sensor (a body-fixed offset the stored calibration does not know).
+  std::vector<double> add_hard_iron_ut;
+  std::vector<double> hard_iron_window_s;  // T0, T1: the magnet is on for T0 <= t < T1 only
 };
+
+void add_hard_iron(BroadTrial& trial, const std::vector<double>& offset_ut, const std::vector<double>& window_s) {
+  for (auto& s : trial.samples) {
+    if (!window_s.empty() && (s.t_s < window_s[0] || s.t_s >= window_s[1])) continue;
+    for (int i = 0; i < 3; ++i) s.mag_ut[i] += offset_ut[i];
+  }
+}
 
 int run_broad(const BroadOptions& o) {
   const std::string& estimator = o.estimator;
@@ -99,6 +110,7 @@ int run_broad(const BroadOptions& o) {
       status = 1;
       continue;
     }
+    if (!o.add_hard_iron_ut.empty()) add_hard_iron(trial, o.add_hard_iron_ut, o.hard_iron_window_s);
     const std::string trace = o.trace_dir.empty() ? std::string() : o.trace_dir + "/" + trial.name + "_host.csv";
     std::string trace_error;
     const TrialScore s = score_with(estimator, trial, in_run, accuracy, trace, trace_error);
@@ -143,6 +155,16 @@ std::function<int()> setup_broad(CLI::App& app) {
   app.add_option("--trace-dir", o->trace_dir,
                  "host: also write DIR/<trial>_host.csv: per scored sample t_s, total_deg, heading_deg, "
                  "inclination_deg, heading_sigma_deg");
+  app.add_option("--add-hard-iron", o->add_hard_iron_ut,
+                 "X,Y,Z µT (sensor frame; negative values as --add-hard-iron=-1,0,0) added to every magnetometer sample: the trial as it would read with "
+                 "a magnet attached to the sensor, unknown to the stored calibration")
+      ->expected(3)
+      ->delimiter(',');
+  app.add_option("--hard-iron-window", o->hard_iron_window_s,
+                 "T0,T1 s: --add-hard-iron applies only for T0 <= t < T1 (the magnet attached, then taken off)")
+      ->expected(2)
+      ->delimiter(',')
+      ->needs("--add-hard-iron");
   return [o] { return run_broad(*o); };
 }
 
