@@ -33,7 +33,9 @@ void InRunCalibration::reset(bool calibrated, InRunCalibrationMode mode) {
   used_ = {0, 0, 0};
   used_sigma_ut_ = used_residual_ut_ = 0;
   history_.clear();
-  have_last_ = have_time_ = false;
+  have_last_ = have_time_ = have_prev_q_ = have_step_ = false;
+  turn_rate_rad_s_ = still_s_ = step_over_s_ = 0;
+  step_ut_ = {0, 0, 0};
   last_t_s_ = 0;
   w_mean_[0] = w_mean_[1] = w_mean_[2] = 0;
   w_var_ = 0;
@@ -93,7 +95,20 @@ InRunCalibrationOutput InRunCalibration::update(std::uint64_t time_us, const Vec
     restart_history();
     if (state_ != InRunCalibrationState::kRejected) state_ = InRunCalibrationState::kConverging;
   }
-  if (change_pending_ && t_s - change_t_s_ > settings_.max_hold_s && !inconsistent) change_pending_ = false;
+  Vec3d step_ut{0, 0, 0};
+  if (step_at_rest(dt, w, r, q_body_to_world, step_ut) && !change_pending_) {
+    step_ut_ = step_ut;
+    have_step_ = true;
+    change_pending_ = true;
+    change_t_s_ = t_s;
+    inconsistent_since_s_ = t_s;
+    restart_history();
+    if (state_ != InRunCalibrationState::kRejected) state_ = InRunCalibrationState::kConverging;
+  }
+  if (change_pending_ && t_s - change_t_s_ > settings_.max_hold_s && !inconsistent) {
+    change_pending_ = false;
+    have_step_ = false;
+  }
   hold_ = change_pending_ && t_s - change_t_s_ <= settings_.max_hold_s;
   out.hold_heading = hold_;
 
@@ -147,7 +162,17 @@ InRunCalibrationOutput InRunCalibration::update(std::uint64_t time_us, const Vec
         const bool allowed = ((!calibrated_ || change_pending_) &&
                               f.residual_ut <= settings_.improvement_ratio * f.residual_used_ut) ||
                              back_to_stored;
-        if ((change > needed && allowed) || first_uncalibrated) {
+        // A step of the field while the compass was still says what the new iron should be, if it
+        // moves with the compass: a fit over the turns since that finds the same step is learned
+        // however small it is beside the stored fit's residual (a world-fixed field is not: the
+        // fit finds no change of iron).
+        const Vec3d expected{used_[0] + step_ut_[0], used_[1] + step_ut_[1], used_[2] + step_ut_[2]};
+        const bool agrees_with_step =
+            change_pending_ && have_step_ && change > 3.0 * f.sigma_h_ut &&
+            norm3({f.h[0] - expected[0], f.h[1] - expected[1], f.h[2] - expected[2]}) <=
+                settings_.step_agreement * norm3(step_ut_);
+        const bool adopted = (change > needed && allowed) || agrees_with_step || first_uncalibrated;
+        if (adopted) {
           used_ = back_to_stored ? Vec3d{0, 0, 0} : f.h;
           ++generation_;
           out.new_estimate = true;
@@ -157,12 +182,62 @@ InRunCalibrationOutput InRunCalibration::update(std::uint64_t time_us, const Vec
         used_sigma_ut_ = f.sigma_h_ut;
         used_residual_ut_ = f.residual_ut;
         change_pending_ = false;
+        have_step_ = false;
         hold_ = out.hold_heading = false;
       }
     }
   }
   out.hard_iron_ut = used_;
   return out;
+}
+
+bool InRunCalibration::step_at_rest(double dt, const Eigen::Vector3d& w, const Eigen::Matrix3d& r, const double q[4],
+                                    Vec3d& step_ut) {
+  // Turn rate from the attitude itself, low-passed over half a second.
+  if (have_prev_q_ && dt > 0.0) {
+    const double rate = angle_between(prev_q_, q) / dt;
+    turn_rate_rad_s_ += std::min(1.0, dt / 0.5) * (rate - turn_rate_rad_s_);
+  }
+  for (int i = 0; i < 4; ++i) prev_q_[i] = q[i];
+  have_prev_q_ = true;
+  if (turn_rate_rad_s_ >= settings_.still_rate_deg_s * kDegToRad) {
+    still_s_ = step_over_s_ = 0;
+    return false;
+  }
+  // Still: the field should not move. A fast and a slow mean since the compass came to rest,
+  // in the gyro's world frame so that what little it still turns is not taken for a step;
+  // they part when the field steps.
+  if (still_s_ == 0.0)
+    for (int i = 0; i < 3; ++i) rest_fast_[i] = rest_slow_[i] = w[i];
+  still_s_ += dt;
+  double apart2 = 0;
+  for (int i = 0; i < 3; ++i) {
+    rest_fast_[i] += std::min(1.0, dt / 0.25) * (w[i] - rest_fast_[i]);
+    rest_slow_[i] += std::min(1.0, dt / 3.0) * (w[i] - rest_slow_[i]);
+    apart2 += (rest_fast_[i] - rest_slow_[i]) * (rest_fast_[i] - rest_slow_[i]);
+  }
+  // The reference is the field once the compass has settled (the estimate, too, settles after a
+  // turn stops): until then the slow mean follows the fast one.
+  if (still_s_ < settings_.still_settle_s) {
+    for (int i = 0; i < 3; ++i) rest_slow_[i] = rest_fast_[i];
+    apart2 = 0;
+  }
+  const double b = field_ut_ > 1.0 ? field_ut_ : 1.0;
+  if (std::sqrt(apart2) <= settings_.step_threshold * b) {
+    step_over_s_ = 0;
+    return false;
+  }
+  step_over_s_ += dt;
+  if (step_over_s_ < settings_.step_time_s) return false;
+  // The step, in the body frame (where iron that moves with the compass stays); the slow mean
+  // restarts at the new field so one step is found once.
+  const Eigen::Vector3d step =
+      r.transpose() * Eigen::Vector3d(rest_fast_[0] - rest_slow_[0], rest_fast_[1] - rest_slow_[1],
+                                      rest_fast_[2] - rest_slow_[2]);
+  step_ut = {step.x(), step.y(), step.z()};
+  for (int i = 0; i < 3; ++i) rest_slow_[i] = rest_fast_[i];
+  step_over_s_ = 0;
+  return true;
 }
 
 InRunCalibration::Fit InRunCalibration::fit() const {

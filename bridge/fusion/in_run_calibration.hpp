@@ -11,6 +11,11 @@
 //    keeps both the norm |m - h| and the vertical component up·(m - h) constant. Both are blind to
 //    the heading's slow drift about the vertical, so the history can be long. A constant world-fixed
 //    disturbance changes only the constants, never h: it is not learned as iron.
+//  - a step at rest: while the compass is still only the sensor's noise moves the field, so a
+//    magnet attached to a compass held still shows at a size no test while turning can tell from
+//    a stored calibration's residual. The heading is held, and a fit over the turns that follow
+//    which finds the same step (in the body frame) is learned; a world-fixed field placed near
+//    the compass is not, since the fit finds no change of iron.
 // A spread that lasts (the iron changed) restarts the history, so the fit sees only the new iron.
 // The estimate never replaces the stored calibration: it is subtracted from the field the stored
 // calibration produced.
@@ -19,6 +24,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+
+#include <Eigen/Core>
 
 #include "bridge/fusion/calibration_model.hpp"
 #include "bridge/fusion/host_fusion.hpp"
@@ -81,6 +88,9 @@ class InRunCalibration {
     return calibrated_ ? settings_.residual_limit_calibrated_ut : settings_.residual_limit_ut;
   }
   void restart_history();
+  // Whether the field (w: world frame, hard iron in use removed; r: body -> world) stepped while
+  // the compass was still; step_ut is then the step in the body frame.
+  bool step_at_rest(double dt, const Eigen::Vector3d& w, const Eigen::Matrix3d& r, const double q[4], Vec3d& step_ut);
 
   InRunCalibrationSettings settings_;
   InRunCalibrationMode mode_{InRunCalibrationMode::kHost};
@@ -92,6 +102,14 @@ class InRunCalibration {
   std::deque<Sample> history_;
   double last_q_[4]{1, 0, 0, 0};
   bool have_last_{false};
+  // Steps of the field at rest (step_at_rest).
+  double prev_q_[4]{1, 0, 0, 0};  // the previous sample's attitude (turn rate)
+  bool have_prev_q_{false};
+  double turn_rate_rad_s_{0};
+  double still_s_{0}, step_over_s_{0};
+  double rest_fast_[3]{0, 0, 0}, rest_slow_[3]{0, 0, 0};
+  Vec3d step_ut_{0, 0, 0};  // the last step found at rest (body frame), while its change is pending
+  bool have_step_{false};
   double last_t_s_{0};
   bool have_time_{false};
   // Consistency (world-frame mean and spread).

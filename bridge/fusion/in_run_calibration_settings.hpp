@@ -34,6 +34,16 @@ struct InRunCalibrationSettings {
   // not), where a change learned turns the heading against the dataset's reference; chosen by
   // leave-one-out over BROAD (0.2 in every fold; the scenarios are indifferent, 0.1 by 0.02 deg).
   double spread_threshold{0.2};
+  // A step of the field while the compass is still (turning slower than still_rate_deg_s for
+  // still_settle_s): the body-frame field moves by more than step_threshold |B| for step_time_s.
+  // Only the sensor's noise moves it at rest, so a magnet attached to a compass held still shows
+  // there at a size no test while turning can see. A fit afterwards that finds the same step
+  // (within step_agreement of it) is learned.
+  double still_rate_deg_s{3.0};
+  double still_settle_s{1.0};
+  double step_threshold{0.02};
+  double step_time_s{0.3};
+  double step_agreement{0.5};
   double change_time_s{2.0};          // inconsistent this long: the iron changed, history restarts
   double max_hold_s{60.0};            // longest heading hold after a change (gyro drift grows)
   double converged_sigma{0.01};       // hard-iron 1-sigma (horizontal) / |B| needed to converge

@@ -10,6 +10,11 @@ namespace {
 using InRunParameter = StudyParameter<fusion::InRunCalibrationSettings>;
 constexpr InRunParameter kInRunParameters[] = {
     {"spread_threshold", &fusion::InRunCalibrationSettings::spread_threshold, nullptr},
+    {"still_rate_deg_s", &fusion::InRunCalibrationSettings::still_rate_deg_s, nullptr},
+    {"still_settle_s", &fusion::InRunCalibrationSettings::still_settle_s, nullptr},
+    {"step_threshold", &fusion::InRunCalibrationSettings::step_threshold, nullptr},
+    {"step_time_s", &fusion::InRunCalibrationSettings::step_time_s, nullptr},
+    {"step_agreement", &fusion::InRunCalibrationSettings::step_agreement, nullptr},
     {"change_time_s", &fusion::InRunCalibrationSettings::change_time_s, nullptr},
     {"max_hold_s", &fusion::InRunCalibrationSettings::max_hold_s, nullptr},
     {"converged_sigma", &fusion::InRunCalibrationSettings::converged_sigma, nullptr},

@@ -1,5 +1,5 @@
 // In-run calibration: learns a hard iron from the rotation history (CONVERGING -> CONVERGED), learns
-// a new one after a change of iron, refuses a field one hard iron cannot explain (REJECTED), does
+// a new one after a change of iron (a step at rest included), refuses a field one hard iron cannot explain (REJECTED), does
 // not learn a world-fixed disturbance as iron, and never overwrites the stored calibration.
 #include <gtest/gtest.h>
 
@@ -33,6 +33,12 @@ class Tumble {
   Eigen::Quaterniond q_{Eigen::Quaterniond::Identity()};
 };
 
+// Held still at the attitude a tumble left it in.
+struct Still {
+  Eigen::Quaterniond q;
+  Eigen::Quaterniond step(double) const { return q; }
+};
+
 Vec3d a3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 struct Seen {
@@ -41,7 +47,8 @@ struct Seen {
 };
 
 // Feeds [t0, t1) s at 50 Hz: field = S (R^T (kField + world_extra)) + hard_iron + noise.
-void feed(InRunCalibration& irc, Tumble& tumble, double t0, double t1, const Eigen::Vector3d& hard_iron,
+template <typename Motion>
+void feed(InRunCalibration& irc, Motion& tumble, double t0, double t1, const Eigen::Vector3d& hard_iron,
           Seen& run, const Eigen::Vector3d& world_extra = Eigen::Vector3d::Zero(),
           const Eigen::Matrix3d& soft = Eigen::Matrix3d::Identity(), unsigned seed = 7) {
   std::mt19937 rng(seed);
@@ -111,6 +118,66 @@ TEST(InRunCalibration, AMagnetAttachedLaterIsDetectedHeldAndLearned) {
   EXPECT_EQ(irc.generation(), 1u);
   EXPECT_LT(dist(irc.hard_iron_ut(), magnet), 0.7);
   EXPECT_FALSE(after.last.hold_heading);
+}
+
+// A magnet too weak for any test while turning (2.5 µT, half the change a stored calibration
+// otherwise yields to) attached while the compass is held still: the step is seen at rest, the
+// heading held, and the fit over the turns that follow finds the same step and learns it. With
+// the step test off the same run learns nothing.
+TEST(InRunCalibration, ASmallMagnetAttachedWhileStillIsLearnedFromTheStep) {
+  const Eigen::Vector3d magnet(1.5, -1.6, 1.2);
+  for (const bool step_test : {true, false}) {
+    SCOPED_TRACE(step_test ? "step test on" : "step test off");
+    InRunCalibrationSettings settings;
+    if (!step_test) settings.step_threshold = 1e9;
+    InRunCalibration irc(settings);
+    irc.reset(true, InRunCalibrationMode::kHost);
+    Tumble tumble(10);
+    Seen before;
+    feed(irc, tumble, 0, 60, Eigen::Vector3d::Zero(), before);
+    EXPECT_EQ(irc.generation(), 0u);
+    Still still{tumble.step(0.0)};
+    Seen at_rest;
+    feed(irc, still, 60, 65, Eigen::Vector3d::Zero(), at_rest, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), 11);
+    EXPECT_FALSE(at_rest.saw_hold);  // nothing changed yet: the sensor's noise is no step
+    Seen attached;
+    feed(irc, still, 65, 70, magnet, attached, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), 12);
+    EXPECT_EQ(attached.saw_hold, step_test);
+    Seen turning;
+    feed(irc, tumble, 70, 160, magnet, turning, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), 13);
+    EXPECT_EQ(irc.state(), InRunCalibrationState::kConverged);
+    if (step_test) {
+      EXPECT_EQ(irc.generation(), 1u);
+      EXPECT_LT(dist(irc.hard_iron_ut(), magnet), 0.6);
+      EXPECT_FALSE(turning.last.hold_heading);
+    } else {
+      EXPECT_EQ(irc.generation(), 0u);
+    }
+  }
+}
+
+// The same step made by iron placed near the still compass (fixed in the world): held while it
+// is still, never learned as iron once it turns.
+TEST(InRunCalibration, AFieldStepAtRestThatStaysInTheWorldIsNotLearned) {
+  InRunCalibration irc;
+  irc.reset(true, InRunCalibrationMode::kHost);
+  Tumble tumble(14);
+  Seen run;
+  feed(irc, tumble, 0, 60, Eigen::Vector3d::Zero(), run);
+  Still still{tumble.step(0.0)};
+  const Eigen::Vector3d world_iron(1.5, -1.6, 1.2);
+  Seen at_rest;
+  feed(irc, still, 60, 65, Eigen::Vector3d::Zero(), at_rest, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), 17);
+  EXPECT_FALSE(at_rest.saw_hold);
+  Seen attached;
+  feed(irc, still, 65, 70, Eigen::Vector3d::Zero(), attached, world_iron, Eigen::Matrix3d::Identity(), 15);
+  EXPECT_TRUE(attached.saw_hold);
+  Seen turning;
+  feed(irc, tumble, 70, 160, Eigen::Vector3d::Zero(), turning, world_iron, Eigen::Matrix3d::Identity(), 16);
+  EXPECT_EQ(irc.state(), InRunCalibrationState::kConverged);
+  EXPECT_EQ(irc.generation(), 0u);
+  EXPECT_LT(dist(irc.hard_iron_ut(), Eigen::Vector3d::Zero()), 1e-12);
+  EXPECT_FALSE(turning.last.hold_heading);
 }
 
 // A stored calibration as good as a field calibration gets (BROAD's calibrated magnetometer
