@@ -65,3 +65,36 @@ TEST(EvalCli, VersionAndEqualsValues) {
   EXPECT_EQ(run_eval("broad x.csv --estimator=kalman").status, 2);
   EXPECT_EQ(run_eval("turntable --profile=nosuch").status, 2);
 }
+
+namespace {
+double total_rmse_of_first_row(const CliResult& r) {
+  const auto line = r.out.substr(0, r.out.find('\n'));
+  return nlohmann::json::parse(line).at("total_rmse_deg").get<double>();
+}
+}  // namespace
+
+// A magnet added to a real trial's field (8 µT along x, attached while the compass is at rest
+// before it moves): without any test that sees it, the heading bends by about atan(8 / 15.8); the
+// step test at rest learns it. The window that holds no sample changes nothing.
+TEST(EvalCli, BroadAddsAMagnetToARealTrialAndTheStepAtRestLearnsIt) {
+  const std::string trial = std::string(COMPASS_SHARED_DIR) + "/data/broad/01_undisturbed_slow_rotation_A.csv.gz";
+  const CliResult plain = run_eval("broad " + trial + " --estimator host");
+  ASSERT_EQ(plain.status, 0) << plain.out;
+  const double none = total_rmse_of_first_row(plain);
+  const std::string magnet = " --add-hard-iron=-8,0,0 --hard-iron-window=15,140";
+  const CliResult unseen = run_eval("broad " + trial + " --estimator host --in-run step_threshold=1e9" + magnet);
+  ASSERT_EQ(unseen.status, 0) << unseen.out;
+  EXPECT_GT(total_rmse_of_first_row(unseen), none + 10.0);
+  const CliResult learned = run_eval("broad " + trial + " --estimator host" + magnet);
+  ASSERT_EQ(learned.status, 0) << learned.out;
+  EXPECT_LT(total_rmse_of_first_row(learned), none + 3.0);
+  const CliResult empty = run_eval("broad " + trial + " --estimator host --add-hard-iron=-8,0,0 --hard-iron-window=0,0");
+  ASSERT_EQ(empty.status, 0);
+  EXPECT_DOUBLE_EQ(total_rmse_of_first_row(empty), none);
+}
+
+TEST(EvalCli, BroadRefusesAMalformedMagnet) {
+  EXPECT_EQ(run_eval("broad x.csv --add-hard-iron=1,2").status, 2);
+  EXPECT_EQ(run_eval("broad x.csv --add-hard-iron=1,2,x").status, 2);
+  EXPECT_EQ(run_eval("broad x.csv --hard-iron-window=0,10").status, 2);  // no magnet to window
+}
