@@ -33,7 +33,7 @@ void InRunCalibration::reset(bool calibrated, InRunCalibrationMode mode) {
   used_ = {0, 0, 0};
   used_sigma_ut_ = used_residual_ut_ = 0;
   history_.clear();
-  have_last_ = have_time_ = have_prev_q_ = have_step_ = false;
+  have_last_ = have_time_ = have_prev_q_ = have_step_ = stepped_ = false;
   turn_rate_rad_s_ = still_s_ = step_over_s_ = 0;
   step_ut_ = {0, 0, 0};
   last_t_s_ = 0;
@@ -95,9 +95,10 @@ InRunCalibrationOutput InRunCalibration::update(std::uint64_t time_us, const Vec
     restart_history();
     if (state_ != InRunCalibrationState::kRejected) state_ = InRunCalibrationState::kConverging;
   }
-  Vec3d step_ut{0, 0, 0};
-  if (step_at_rest(dt, w, r, q_body_to_world, step_ut) && !change_pending_) {
-    step_ut_ = step_ut;
+  const RestStep rest = step_at_rest(dt, w, r, q_body_to_world);
+  if (rest.following && have_step_ && change_pending_) step_ut_ = rest.step_ut;  // the step completes
+  if (rest.new_step && !change_pending_) {
+    step_ut_ = rest.step_ut;
     have_step_ = true;
     change_pending_ = true;
     change_t_s_ = t_s;
@@ -162,21 +163,23 @@ InRunCalibrationOutput InRunCalibration::update(std::uint64_t time_us, const Vec
         const bool allowed = ((!calibrated_ || change_pending_) &&
                               f.residual_ut <= settings_.improvement_ratio * f.residual_used_ut) ||
                              back_to_stored;
-        // A step of the field while the compass was still says what the new iron should be, if it
-        // moves with the compass: a fit over the turns since that finds the same step is learned
-        // however small it is beside the stored fit's residual (a world-fixed field is not: the
-        // fit finds no change of iron).
-        const Vec3d expected{used_[0] + step_ut_[0], used_[1] + step_ut_[1], used_[2] + step_ut_[2]};
-        const bool agrees_with_step =
-            change_pending_ && have_step_ && change > 3.0 * f.sigma_h_ut &&
-            norm3({f.h[0] - expected[0], f.h[1] - expected[1], f.h[2] - expected[2]}) <=
-                settings_.step_agreement * norm3(step_ut_);
-        const bool adopted = (change > needed && allowed) || agrees_with_step || first_uncalibrated;
-        if (adopted) {
-          used_ = back_to_stored ? Vec3d{0, 0, 0} : f.h;
+        // A step of the field while the compass was still, measured there far better than any
+        // fit over turns can, is the new iron if it moves with the compass: it is taken when the
+        // turns since explain the field clearly better with it than without it (a world-fixed
+        // field changes only the constants, and explains nothing better).
+        const bool step_moves_with_compass = change_pending_ && have_step_ &&
+                                             f.residual_step_ut < settings_.step_misfit_ratio * f.residual_used_ut;
+        if ((change > needed && allowed) || step_moves_with_compass || first_uncalibrated) {
+          // The step, when the turns confirm it, is the better estimate of the same iron.
+          Vec3d next = f.h;
+          if (back_to_stored)
+            next = {0, 0, 0};
+          else if (step_moves_with_compass)
+            next = {used_[0] + step_ut_[0], used_[1] + step_ut_[1], used_[2] + step_ut_[2]};
+          out.change_ut = norm3({next[0] - used_[0], next[1] - used_[1], next[2] - used_[2]});
+          used_ = next;
           ++generation_;
           out.new_estimate = true;
-          out.change_ut = change;
         }
         state_ = InRunCalibrationState::kConverged;
         used_sigma_ut_ = f.sigma_h_ut;
@@ -191,8 +194,9 @@ InRunCalibrationOutput InRunCalibration::update(std::uint64_t time_us, const Vec
   return out;
 }
 
-bool InRunCalibration::step_at_rest(double dt, const Eigen::Vector3d& w, const Eigen::Matrix3d& r, const double q[4],
-                                    Vec3d& step_ut) {
+InRunCalibration::RestStep InRunCalibration::step_at_rest(double dt, const Eigen::Vector3d& w, const Eigen::Matrix3d& r,
+                                                          const double q[4]) {
+  RestStep out;
   // Turn rate from the attitude itself, low-passed over half a second.
   if (have_prev_q_ && dt > 0.0) {
     const double rate = angle_between(prev_q_, q) / dt;
@@ -202,7 +206,8 @@ bool InRunCalibration::step_at_rest(double dt, const Eigen::Vector3d& w, const E
   have_prev_q_ = true;
   if (turn_rate_rad_s_ >= settings_.still_rate_deg_s * kDegToRad) {
     still_s_ = step_over_s_ = 0;
-    return false;
+    stepped_ = false;
+    return out;
   }
   // Still: the field should not move. A fast and a slow mean since the compass came to rest,
   // in the gyro's world frame so that what little it still turns is not taken for a step;
@@ -216,6 +221,21 @@ bool InRunCalibration::step_at_rest(double dt, const Eigen::Vector3d& w, const E
     rest_slow_[i] += std::min(1.0, dt / 3.0) * (w[i] - rest_slow_[i]);
     apart2 += (rest_fast_[i] - rest_slow_[i]) * (rest_fast_[i] - rest_slow_[i]);
   }
+  // The step in the body frame (where iron that moves with the compass stays), from the field
+  // before it.
+  auto step_from_before = [&] {
+    const Eigen::Vector3d d = r.transpose() * Eigen::Vector3d(rest_fast_[0] - rest_before_[0],
+                                                              rest_fast_[1] - rest_before_[1],
+                                                              rest_fast_[2] - rest_before_[2]);
+    return Vec3d{d.x(), d.y(), d.z()};
+  };
+  if (stepped_) {
+    // One step per rest, followed while the compass stays still: a magnet is put on over a
+    // second or so, and the step is what it adds once it is on.
+    out.following = true;
+    out.step_ut = step_from_before();
+    return out;
+  }
   // The reference is the field once the compass has settled (the estimate, too, settles after a
   // turn stops): until then the slow mean follows the fast one.
   if (still_s_ < settings_.still_settle_s) {
@@ -225,19 +245,15 @@ bool InRunCalibration::step_at_rest(double dt, const Eigen::Vector3d& w, const E
   const double b = field_ut_ > 1.0 ? field_ut_ : 1.0;
   if (std::sqrt(apart2) <= settings_.step_threshold * b) {
     step_over_s_ = 0;
-    return false;
+    for (int i = 0; i < 3; ++i) rest_before_[i] = rest_slow_[i];
+    return out;
   }
   step_over_s_ += dt;
-  if (step_over_s_ < settings_.step_time_s) return false;
-  // The step, in the body frame (where iron that moves with the compass stays); the slow mean
-  // restarts at the new field so one step is found once.
-  const Eigen::Vector3d step =
-      r.transpose() * Eigen::Vector3d(rest_fast_[0] - rest_slow_[0], rest_fast_[1] - rest_slow_[1],
-                                      rest_fast_[2] - rest_slow_[2]);
-  step_ut = {step.x(), step.y(), step.z()};
-  for (int i = 0; i < 3; ++i) rest_slow_[i] = rest_fast_[i];
-  step_over_s_ = 0;
-  return true;
+  if (step_over_s_ < settings_.step_time_s) return out;
+  stepped_ = true;
+  out.new_step = true;
+  out.step_ut = step_from_before();
+  return out;
 }
 
 InRunCalibration::Fit InRunCalibration::fit() const {
@@ -296,21 +312,35 @@ InRunCalibration::Fit InRunCalibration::fit() const {
   f.sigma_h_ut = std::sqrt(std::max(0.0, eig.eigenvalues().maxCoeff()));
   f.h = {x(0), x(1), x(2)};
   f.residual_ut = rms(x);
-  // With the hard iron in use the two constants are plain means.
-  Eigen::Matrix<double, 5, 1> xu;
-  xu.head<3>() = Eigen::Vector3d(used_[0], used_[1], used_[2]);
+  f.residual_used_ut = misfit_with(used_, b);
+  if (have_step_)
+    f.residual_step_ut = misfit_with({used_[0] + step_ut_[0], used_[1] + step_ut_[1], used_[2] + step_ut_[2]}, b);
+  f.ok = f.sigma_h_ut < settings_.converged_sigma * b && std::isfinite(f.residual_ut);
+  return f;
+}
+
+double InRunCalibration::misfit_with(const Vec3d& h_ut, double b) const {
+  // With the hard iron given the two constants are plain means.
+  const Eigen::Vector3d h(h_ut[0], h_ut[1], h_ut[2]);
   double c = 0, bz = 0;
   for (const Sample& s : history_) {
     const Eigen::Vector3d m(s.m[0], s.m[1], s.m[2]);
     const Eigen::Vector3d up(s.up[0], s.up[1], s.up[2]);
-    c += m.squaredNorm() / (2 * b) - m.dot(xu.head<3>()) / b;
-    bz += up.dot(m - xu.head<3>());
+    c += m.squaredNorm() / (2 * b) - m.dot(h) / b;
+    bz += up.dot(m - h);
   }
-  xu(3) = c / double(count);
-  xu(4) = bz / double(count);
-  f.residual_used_ut = rms(xu);
-  f.ok = f.sigma_h_ut < settings_.converged_sigma * b && std::isfinite(f.residual_ut);
-  return f;
+  const double count = double(history_.size());
+  c /= count;
+  bz /= count;
+  double sum = 0;
+  for (const Sample& s : history_) {
+    const Eigen::Vector3d m(s.m[0], s.m[1], s.m[2]);
+    const Eigen::Vector3d up(s.up[0], s.up[1], s.up[2]);
+    const double en = m.dot(h) / b + c - m.squaredNorm() / (2 * b);
+    const double ev = up.dot(m - h) - bz;
+    sum += en * en + ev * ev;
+  }
+  return std::sqrt(sum / (2 * count));
 }
 
 double InRunCalibration::heading_sigma_rad(double horizontal_ut) const {

@@ -21,6 +21,7 @@
 // calibration produced.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <deque>
@@ -81,16 +82,24 @@ class InRunCalibration {
     Vec3d h{0, 0, 0};
     double residual_ut{0};
     double residual_used_ut{0};  // the same misfit with the hard iron in use
+    double residual_step_ut{NAN};  // ... and with the step found at rest added to it
     double sigma_h_ut{0};   // largest 1-sigma of h across the body's mean horizontal plane
   };
   Fit fit() const;
+  // RMS misfit of the history (µT) with the hard iron h_ut and the best constants; b: the mean norm.
+  double misfit_with(const Vec3d& h_ut, double b) const;
   double residual_limit_ut() const {
     return calibrated_ ? settings_.residual_limit_calibrated_ut : settings_.residual_limit_ut;
   }
   void restart_history();
-  // Whether the field (w: world frame, hard iron in use removed; r: body -> world) stepped while
-  // the compass was still; step_ut is then the step in the body frame.
-  bool step_at_rest(double dt, const Eigen::Vector3d& w, const Eigen::Matrix3d& r, const double q[4], Vec3d& step_ut);
+  // Steps of the field while the compass is still (w: world frame, hard iron in use removed;
+  // r: body -> world): new_step once per rest when the field stepped, then following while the
+  // compass stays still; step_ut is the step in the body frame.
+  struct RestStep {
+    bool new_step{false}, following{false};
+    Vec3d step_ut{0, 0, 0};
+  };
+  RestStep step_at_rest(double dt, const Eigen::Vector3d& w, const Eigen::Matrix3d& r, const double q[4]);
 
   InRunCalibrationSettings settings_;
   InRunCalibrationMode mode_{InRunCalibrationMode::kHost};
@@ -108,6 +117,8 @@ class InRunCalibration {
   double turn_rate_rad_s_{0};
   double still_s_{0}, step_over_s_{0};
   double rest_fast_[3]{0, 0, 0}, rest_slow_[3]{0, 0, 0};
+  double rest_before_[3]{0, 0, 0};  // the settled field before the step
+  bool stepped_{false};             // a step was found in this rest
   Vec3d step_ut_{0, 0, 0};  // the last step found at rest (body frame), while its change is pending
   bool have_step_{false};
   double last_t_s_{0};

@@ -34,16 +34,19 @@ struct InRunCalibrationSettings {
   // not), where a change learned turns the heading against the dataset's reference; chosen by
   // leave-one-out over BROAD (0.2 in every fold; the scenarios are indifferent, 0.1 by 0.02 deg).
   double spread_threshold{0.2};
-  // A step of the field while the compass is still (turning slower than still_rate_deg_s for
-  // still_settle_s): the body-frame field moves by more than step_threshold |B| for step_time_s.
-  // Only the sensor's noise moves it at rest, so a magnet attached to a compass held still shows
-  // there at a size no test while turning can see. A fit afterwards that finds the same step
-  // (within step_agreement of it) is learned.
+  // A step of the field while the compass is still (turning slower than still_rate_deg_s, after
+  // still_settle_s): the field moves by more than step_threshold |B| for step_time_s. Only the
+  // sensor's noise moves it at rest, so a magnet attached to a compass held still shows there at
+  // a size no test while turning can see. The step is learned as iron once the turns after it
+  // explain the field with it at most step_misfit_ratio of the misfit without it.
+  // step_threshold: the ten BROAD trials give the same figures from 0.01 to 0.03 and the
+  // scenarios nearly so; step_misfit_ratio chosen on the scenarios (0.5: 2.225, 0.7 and 0.85:
+  // 2.221 mean total, against 2.237 without the test).
   double still_rate_deg_s{3.0};
   double still_settle_s{1.0};
   double step_threshold{0.02};
   double step_time_s{0.3};
-  double step_agreement{0.5};
+  double step_misfit_ratio{0.7};
   double change_time_s{2.0};          // inconsistent this long: the iron changed, history restarts
   double max_hold_s{60.0};            // longest heading hold after a change (gyro drift grows)
   double converged_sigma{0.01};       // hard-iron 1-sigma (horizontal) / |B| needed to converge

@@ -14,7 +14,7 @@ constexpr InRunParameter kInRunParameters[] = {
     {"still_settle_s", &fusion::InRunCalibrationSettings::still_settle_s, nullptr},
     {"step_threshold", &fusion::InRunCalibrationSettings::step_threshold, nullptr},
     {"step_time_s", &fusion::InRunCalibrationSettings::step_time_s, nullptr},
-    {"step_agreement", &fusion::InRunCalibrationSettings::step_agreement, nullptr},
+    {"step_misfit_ratio", &fusion::InRunCalibrationSettings::step_misfit_ratio, nullptr},
     {"change_time_s", &fusion::InRunCalibrationSettings::change_time_s, nullptr},
     {"max_hold_s", &fusion::InRunCalibrationSettings::max_hold_s, nullptr},
     {"converged_sigma", &fusion::InRunCalibrationSettings::converged_sigma, nullptr},

@@ -102,7 +102,7 @@ std::optional<int> parse_options(int argc, char** argv, Options& o) {
       ->capture_default_str();
   std::string scenario;
   app.add_option("--profile", profile,
-                 "motion: static12|dynamic12|stability60|tempsweep|calibration|random|thermal|fastbreaks")
+                 "motion: static12|dynamic12|stability60|tempsweep|calibration|random|thermal|fastbreaks|restrandom")
       ->check(CLI::Validator(
           [](std::string& s) -> std::string {
             sim::ProfileId id{};

@@ -16,12 +16,14 @@ constexpr NamedProfile kProfiles[] = {
     {"stability60", ProfileId::kStability60}, {"tempsweep", ProfileId::kTempSweep},
     {"calibration", ProfileId::kCalibration}, {"random", ProfileId::kRandom},
     {"thermal", ProfileId::kThermal},         {"fastbreaks", ProfileId::kFastBreaks},
+    {"restrandom", ProfileId::kRestRandom},
 };
 constexpr std::uint32_t kRandomWaypoints = 0x7FFFFFFF;  // effectively endless
 // calibration: six faces, then a tumble with short rests (see the header).
 constexpr std::uint32_t kCalibrationFaces = 6;
 constexpr std::uint32_t kCalibrationTumble = 24;
 constexpr double kRandomSlot_s = 4.0;
+constexpr double kRestFirst_s = 40.0;  // restrandom: at rest this long before the tumbles
 // thermal: three waypoints per temperature step (level, upside down, level again).
 constexpr std::uint32_t kThermalSteps = 9;
 constexpr double kThermalFirst_c = -30.0, kThermalStep_c = 10.0;
@@ -103,6 +105,7 @@ std::uint32_t MotionProfile::waypoint_count() const {
     case ProfileId::kTempSweep: return 7;
     case ProfileId::kCalibration: return kCalibrationFaces + kCalibrationTumble;
     case ProfileId::kRandom:
+    case ProfileId::kRestRandom:
     case ProfileId::kFastBreaks: return kRandomWaypoints;
     case ProfileId::kThermal: return 3 * kThermalSteps;
   }
@@ -123,7 +126,8 @@ MotionProfile::Waypoint MotionProfile::waypoint(std::uint32_t k) const {
       // min/max needs, and the gyroscope turns about every axis between rests.
       w.q = k < kCalibrationFaces ? calibration_face(k) : calibration_tumble(k - kCalibrationFaces);
       break;
-    case ProfileId::kRandom: w.q = random_orientation(seed_, k); break;
+    case ProfileId::kRandom:
+    case ProfileId::kRestRandom: w.q = random_orientation(seed_, k); break;
     case ProfileId::kFastBreaks: w.q = random_orientation(seed_ ^ 0xFA57B4EA5ull, k); break;
     case ProfileId::kThermal:
       w.temperature_c = kThermalFirst_c + kThermalStep_c * (k / 3);
@@ -148,7 +152,8 @@ MotionProfile::Slot MotionProfile::slot(std::uint32_t k) const {
     case ProfileId::kCalibration:
       // 4 s on each face, 2.5 s between faces; 1.5 s rests and 1.5 s moves through the tumble.
       return k < kCalibrationFaces ? Slot{4.0, 2.5, false} : Slot{1.5, 1.5, false};
-    case ProfileId::kRandom: {
+    case ProfileId::kRandom:
+    case ProfileId::kRestRandom: {
       Rng rng(seed_ * 0xD1B54A32D192ED03ull + k);
       const double move = rng.uniform(1.0, 3.5);
       return {kRandomSlot_s - move, move, false};
@@ -163,7 +168,9 @@ MotionProfile::Slot MotionProfile::slot(std::uint32_t k) const {
 }
 
 double MotionProfile::cycle_s() const {
-  if (id_ == ProfileId::kStability60 || id_ == ProfileId::kRandom || id_ == ProfileId::kFastBreaks) return 0.0;
+  if (id_ == ProfileId::kStability60 || id_ == ProfileId::kRandom || id_ == ProfileId::kRestRandom ||
+      id_ == ProfileId::kFastBreaks)
+    return 0.0;
   double total = 0;
   for (std::uint32_t k = 0; k < waypoint_count(); ++k) total += slot(k).hold_s + slot(k).move_s;
   return total;
@@ -171,11 +178,22 @@ double MotionProfile::cycle_s() const {
 
 MotionState MotionProfile::at(double t_s) const {
   if (t_s < 0) t_s = 0;
+  if (id_ == ProfileId::kRestRandom) {
+    // At rest where random starts, then random's own timeline.
+    if (t_s < kRestFirst_s) {
+      MotionState out;
+      out.q_body_to_enu = waypoint(0).q;
+      out.temperature_c = ambient_c_;
+      out.holding = true;
+      return out;
+    }
+    t_s -= kRestFirst_s;
+  }
   std::uint32_t k = 0;
   double tau = t_s;
   if (id_ == ProfileId::kStability60) {
     k = 0;
-  } else if (id_ == ProfileId::kRandom) {
+  } else if (id_ == ProfileId::kRandom || id_ == ProfileId::kRestRandom) {
     k = static_cast<std::uint32_t>(t_s / kRandomSlot_s);
     tau = t_s - k * kRandomSlot_s;
   } else if (id_ == ProfileId::kFastBreaks) {
@@ -195,7 +213,7 @@ MotionState MotionProfile::at(double t_s) const {
     }
   }
   const Slot s = slot(k);
-  const bool endless = id_ == ProfileId::kRandom || id_ == ProfileId::kFastBreaks;
+  const bool endless = id_ == ProfileId::kRandom || id_ == ProfileId::kRestRandom || id_ == ProfileId::kFastBreaks;
   const std::uint32_t next = (endless || k + 1 < waypoint_count()) ? k + 1 : 0;
   const Waypoint a = waypoint(k);
   MotionState out;

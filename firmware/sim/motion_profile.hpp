@@ -10,6 +10,8 @@
 //                a tumble through 24 fixed, well-spread orientations (gravity >= 12° from every body
 //                axis) with 1.5 s rests between 1.5 s moves; ends back at the first face (level).
 //   random       seeded tumbles: a uniformly random orientation every 4 s, reached in 1..3.5 s.
+//   restrandom   40 s at rest, then random's tumbles (the same ones, 40 s later): BROAD's trials
+//                start at rest, and its magnets go on there.
 //   thermal      a chamber run for the temperature calibration: at -30..50 °C in 10 °C steps, 90 s
 //                level, a 4 s flip, 90 s upside down (body z down: z's bias tempco apart from its
 //                sensitivity's), a 4 s flip back, then a 60 s ramp to the next step, still and level.
@@ -26,7 +28,7 @@
 namespace compass::sim {
 
 enum class ProfileId : std::uint8_t { kStatic12, kDynamic12, kStability60, kTempSweep, kCalibration, kRandom,
-                                       kThermal, kFastBreaks };
+                                       kThermal, kFastBreaks, kRestRandom };
 
 // Parse a profile name; false if unknown.
 bool parse_profile(const char* name, ProfileId& out);

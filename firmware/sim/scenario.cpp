@@ -59,6 +59,15 @@ Scenario tumbling(const char* name, const char* description, const MagneticScene
           scene};
 }
 
+// BROAD's protocol for its attached magnets (trial 32): the compass at rest, the magnet put on
+// there (at 25 s; the tumbles start at 40 s), carried through the motion and taken off while it
+// turns (at 150 s). A magnet this weak shows only as a step of the field at rest.
+constexpr double kAttachAtRest_s = 25.0;
+Scenario attached_at_rest(const char* name, const char* description, double distance_m, double moment_am2) {
+  return {name, description, ProfileId::kRestRandom, kTumbleSeed, kAttachRun_s, kScoreFrom_s, ScenarioCalibration::kExact,
+          one(attached_magnet(distance_m, kAttachAtRest_s, kRemove_s, moment_am2))};
+}
+
 // A steel part attached: a sphere of 8 mm radius at 25 mm, (8/25)³ = 3.3 % of the field it sits
 // in, up to 6.6 % along the line to it: a change of soft iron of 2..4 µT.
 DisturbanceSource attached_iron() {
@@ -179,7 +188,7 @@ Scenario phone_vibration() {
   return s;
 }
 
-constexpr std::uint32_t kCount = 20;
+constexpr std::uint32_t kCount = 22;
 
 const Scenario* table() {
   static const Scenario kTable[] = {
@@ -200,6 +209,12 @@ const Scenario* table() {
       tumbling("attached_broad_5cm",
                "BROAD's attached magnet (its share of H) at 5 cm (0.72 uT) at 60 s, removed at 150 s",
                one(attached_magnet(0.05, kAttach_s, kRemove_s, kBroadMoment_am2))),
+      attached_at_rest("attached_4cm_at_rest",
+                       "magnet attached at 4 cm (3.3 uT) at 25 s at rest, tumbling from 40 s, removed at 150 s",
+                       0.04, kAttachedMoment_am2),
+      attached_at_rest("attached_broad_4cm_at_rest",
+                       "BROAD's attached magnet at 4 cm (1.40 uT) at 25 s at rest, tumbling from 40 s, removed at 150 s",
+                       0.04, kBroadMoment_am2),
       tumbling("magnet_4cm_throughout", "magnet at 4 cm from power-up to the end: iron the calibration never saw",
                one(attached_magnet(0.04, 0.0, 1e12))),
       tumbling("attached_iron", "steel sphere (8 mm) attached at 25 mm at 60 s, removed at 150 s: soft iron",

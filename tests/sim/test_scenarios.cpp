@@ -194,6 +194,29 @@ TEST(FastBreaks, FastMovesAndStillBreaks) {
   EXPECT_NE(other.at(20.3).q_body_to_enu.x, p.at(20.3).q_body_to_enu.x);
 }
 
+// BROAD's trials start at rest: restrandom holds still for 40 s, then tumbles exactly as random
+// does from its start.
+TEST(RestRandom, StillFirstThenRandomsOwnTumbles) {
+  ProfileId id{};
+  ASSERT_TRUE(parse_profile("restrandom", id));
+  EXPECT_STREQ(profile_name(id), "restrandom");
+  const MotionProfile rest(id, 11), tumbles(ProfileId::kRandom, 11);
+  for (double t = 0; t < 40.0; t += 0.5) {
+    const MotionState s = rest.at(t);
+    EXPECT_TRUE(s.holding) << t;
+    EXPECT_EQ(norm(s.gyro_rad_s), 0.0) << t;
+    EXPECT_DOUBLE_EQ(s.q_body_to_enu.w, tumbles.at(0).q_body_to_enu.w) << t;
+  }
+  double turned = 0;
+  for (double t = 40.0; t < 100.0; t += 0.01) {
+    const MotionState a = rest.at(t), b = tumbles.at(t - 40.0);
+    EXPECT_DOUBLE_EQ(a.q_body_to_enu.x, b.q_body_to_enu.x) << t;
+    EXPECT_DOUBLE_EQ(a.gyro_rad_s.z, b.gyro_rad_s.z) << t;
+    turned += norm(a.gyro_rad_s) * 0.01;
+  }
+  EXPECT_GT(turned, 10.0);  // rad: it does tumble
+}
+
 TEST(Scenarios, NamedUniqueWithEventsInsideTheRun) {
   std::set<std::string> names;
   ASSERT_GE(scenario_count(), 10u);
