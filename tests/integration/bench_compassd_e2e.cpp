@@ -9,6 +9,10 @@
 // counted missing over the window (DeviceStatus, published once a second). imu_samples_per_s counts
 // what arrived in the window, a backlog of the seconds before included; imu_made_in_window_per_s
 // only the samples stamped (sample_time_ns) inside it, so a daemon that falls behind shows there.
+// sub_wait_over_1ms_share: the share of the window in which a sample arriving would wait more than
+// 1 ms for this process's next poll (the sum of every gap between polls beyond its first 1 ms, over
+// the window): above 0.01 the subscriber's own scheduling puts the p99 above 1 ms, whatever the
+// daemon does.
 // The baseline, measured in the same row before the daemon: the same byte streams read, decoded,
 // mapped to samples and published by a bare loop (this program with --baseline-publisher: no
 // sessions, no clock model, no host fusion, no status), its CPU and latency as baseline_*.
@@ -94,7 +98,7 @@ std::uint64_t frames_lost(const Subscriber& sub, const std::string& host) {
 
 struct Window {
   double wall_s = 0, cpu_cores = 0, loadgen_cpu_cores = 0, imu_per_s = 0, imu_made_per_s = 0, e2e_p50_ms = 0,
-         e2e_p99_ms = 0, to_sub_p50_ms = 0, to_sub_p99_ms = 0;
+         e2e_p99_ms = 0, to_sub_p50_ms = 0, to_sub_p99_ms = 0, sub_wait_over_1ms_share = 0;
 };
 
 // Waits until every device of `host` delivers RAW_IMU samples, lets them settle, then measures
@@ -119,7 +123,12 @@ std::optional<Window> measure(Subscriber& sub, const std::string& host, int devi
   const double cpu0 = cpu_seconds(measured), gen0 = loadgen > 0 ? cpu_seconds(loadgen) : 0.0;
   const auto t0 = std::chrono::steady_clock::now();
   const std::int64_t made_from_ns = realtime_ns();
+  auto last_poll = t0;
+  std::chrono::duration<double> waits_over_1ms{0};
   while (std::chrono::steady_clock::now() - t0 < 5s) {
+    const auto polling = std::chrono::steady_clock::now();  // what poll() stamps the samples with
+    if (polling - last_poll > 1ms) waits_over_1ms += polling - last_poll - 1ms;
+    last_poll = polling;
     sub.poll();
     std::this_thread::sleep_for(200us);
   }
@@ -128,6 +137,7 @@ std::optional<Window> measure(Subscriber& sub, const std::string& host, int devi
   w.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   w.cpu_cores = (cpu_seconds(measured) - cpu0) / w.wall_s;
   w.loadgen_cpu_cores = loadgen > 0 ? (cpu_seconds(loadgen) - gen0) / w.wall_s : 0.0;
+  w.sub_wait_over_1ms_share = waits_over_1ms.count() / w.wall_s;
   std::vector<double> e2e_ms, to_sub_ms;
   std::size_t made_in_window = 0;
   for (const auto& [id, v] : sub.imus) {
@@ -238,6 +248,8 @@ void BM_EndToEnd(benchmark::State& state) {
     state.counters["loadgen_cpu_cores"] = w->loadgen_cpu_cores;
     state.counters["baseline_cpu_cores"] = baseline->cpu_cores;
     state.counters["baseline_to_sub_p99_ms"] = baseline->to_sub_p99_ms;
+    state.counters["sub_wait_over_1ms_share"] = w->sub_wait_over_1ms_share;
+    state.counters["baseline_sub_wait_over_1ms_share"] = baseline->sub_wait_over_1ms_share;
     state.counters["baseline_imu_samples_per_s"] = baseline->imu_per_s;
     state.counters["baseline_loadgen_cpu_cores"] = baseline->loadgen_cpu_cores;
     // A RAW_IMU frame (15 + 17 bytes) takes 1.39 ms on the 230400 baud line by itself.
