@@ -117,9 +117,13 @@ std::optional<Window> measure(Subscriber& sub, const std::string& host, int devi
       std::this_thread::sleep_for(20ms);
     }
   }
-  std::this_thread::sleep_for(settle);
-  sub.poll();
-  for (auto& [id, v] : sub.imus) v.clear();
+  // Polled while settling, as in the window: a backlog of the whole settle time taken at once takes
+  // this process a good part of a second, and every sample arriving meanwhile would count that wait.
+  for (const auto settled = std::chrono::steady_clock::now() + settle; std::chrono::steady_clock::now() < settled;) {
+    sub.poll();
+    for (auto& [id, v] : sub.imus) v.clear();
+    std::this_thread::sleep_for(200us);
+  }
   const double cpu0 = cpu_seconds(measured), gen0 = loadgen > 0 ? cpu_seconds(loadgen) : 0.0;
   const auto t0 = std::chrono::steady_clock::now();
   const std::int64_t made_from_ns = realtime_ns();
