@@ -9,6 +9,8 @@
 // counted missing over the window (DeviceStatus, published once a second). imu_samples_per_s counts
 // what arrived in the window, a backlog of the seconds before included; imu_made_in_window_per_s
 // only the samples stamped (sample_time_ns) inside it, so a daemon that falls behind shows there.
+// daemon_to_arrival_*: the same from compassd's read to the moment Cyclone hands the sample to this
+// process (a listener on a reader of its own), without the polling loop's cadence and backlog.
 // sub_wait_over_1ms_share: the share of the window in which a sample arriving would wait more than
 // 1 ms for this process's next poll (the sum of every gap between polls beyond its first 1 ms, over
 // the window): above 0.01 the subscriber's own scheduling puts the p99 above 1 ms, whatever the
@@ -29,11 +31,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 
 #include "bridge/device_publisher.hpp"
@@ -96,9 +100,63 @@ std::uint64_t frames_lost(const Subscriber& sub, const std::string& host) {
   return n;
 }
 
+// RAW_IMU samples of one host stamped as Cyclone delivers them to this process, between start()
+// and stop(): the listener runs on Cyclone's receive thread, so no poll of ours delays the stamp.
+class ArrivalStamps {
+ public:
+  ArrivalStamps(const bridge::BridgeDomain& domain, const std::string& host) : prefix_(host + "/") {
+    dds_listener_t* listener = dds_create_listener(this);
+    dds_lset_data_available(listener, [](dds_entity_t rd, void* self) { static_cast<ArrivalStamps*>(self)->take(rd); });
+    reader_ = dds_create_reader(domain.participant().handle(), domain.raw_imu().handle(), deep_telemetry_reader().get(),
+                                listener);
+    dds_delete_listener(listener);
+  }
+  ~ArrivalStamps() {
+    if (reader_ > 0) dds_delete(reader_);
+  }
+  ArrivalStamps(const ArrivalStamps&) = delete;
+  ArrivalStamps& operator=(const ArrivalStamps&) = delete;
+
+  void start() { recording_ = true; }
+  std::vector<double> stop() {
+    recording_ = false;
+    std::lock_guard lock(mutex_);
+    return latencies_ms_;
+  }
+
+ private:
+  void take(dds_entity_t rd) {
+    void* samples[32] = {nullptr};
+    dds_sample_info_t infos[32];
+    for (;;) {
+      const dds_return_t n = dds_take(rd, samples, infos, 32, 32);
+      if (n <= 0) return;
+      const std::int64_t now = realtime_ns();
+      if (recording_) {
+        std::lock_guard lock(mutex_);
+        for (dds_return_t i = 0; i < n; ++i) {
+          const auto* imu = static_cast<const compass_msg_RawImu*>(samples[i]);
+          if (infos[i].valid_data && std::strncmp(imu->device_id, prefix_.c_str(), prefix_.size()) == 0) {
+            latencies_ms_.push_back(static_cast<double>(now - imu->host_receive_time_ns) * 1e-6);
+          }
+        }
+      }
+      (void)dds_return_loan(rd, samples, n);
+      if (n < 32) return;
+    }
+  }
+
+  const std::string prefix_;
+  dds_entity_t reader_ = -1;
+  std::atomic<bool> recording_{false};
+  std::mutex mutex_;
+  std::vector<double> latencies_ms_;
+};
+
 struct Window {
   double wall_s = 0, cpu_cores = 0, loadgen_cpu_cores = 0, imu_per_s = 0, imu_made_per_s = 0, e2e_p50_ms = 0,
-         e2e_p99_ms = 0, to_sub_p50_ms = 0, to_sub_p99_ms = 0, sub_wait_over_1ms_share = 0;
+         e2e_p99_ms = 0, to_sub_p50_ms = 0, to_sub_p99_ms = 0, to_arrival_p50_ms = 0, to_arrival_p99_ms = 0,
+         sub_wait_over_1ms_share = 0;
 };
 
 // Waits until every device of `host` delivers RAW_IMU samples, lets them settle, then measures
@@ -117,6 +175,7 @@ std::optional<Window> measure(Subscriber& sub, const std::string& host, int devi
       std::this_thread::sleep_for(20ms);
     }
   }
+  ArrivalStamps arrivals(sub.domain(), host);
   // Polled while settling, as in the window: a backlog of the whole settle time taken at once takes
   // this process a good part of a second, and every sample arriving meanwhile would count that wait.
   for (const auto settled = std::chrono::steady_clock::now() + settle; std::chrono::steady_clock::now() < settled;) {
@@ -127,6 +186,7 @@ std::optional<Window> measure(Subscriber& sub, const std::string& host, int devi
   const double cpu0 = cpu_seconds(measured), gen0 = loadgen > 0 ? cpu_seconds(loadgen) : 0.0;
   const auto t0 = std::chrono::steady_clock::now();
   const std::int64_t made_from_ns = realtime_ns();
+  arrivals.start();
   auto last_poll = t0;
   std::chrono::duration<double> waits_over_1ms{0};
   while (std::chrono::steady_clock::now() - t0 < 5s) {
@@ -137,6 +197,7 @@ std::optional<Window> measure(Subscriber& sub, const std::string& host, int devi
     std::this_thread::sleep_for(200us);
   }
   const std::int64_t made_to_ns = realtime_ns();
+  const std::vector<double> arrival_ms = arrivals.stop();
   Window w;
   w.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   w.cpu_cores = (cpu_seconds(measured) - cpu0) / w.wall_s;
@@ -158,6 +219,8 @@ std::optional<Window> measure(Subscriber& sub, const std::string& host, int devi
   w.e2e_p99_ms = percentile(e2e_ms, 0.99);
   w.to_sub_p50_ms = percentile(to_sub_ms, 0.5);
   w.to_sub_p99_ms = percentile(to_sub_ms, 0.99);
+  w.to_arrival_p50_ms = percentile(arrival_ms, 0.5);
+  w.to_arrival_p99_ms = percentile(arrival_ms, 0.99);
   return w;
 }
 
@@ -252,6 +315,9 @@ void BM_EndToEnd(benchmark::State& state) {
     state.counters["loadgen_cpu_cores"] = w->loadgen_cpu_cores;
     state.counters["baseline_cpu_cores"] = baseline->cpu_cores;
     state.counters["baseline_to_sub_p99_ms"] = baseline->to_sub_p99_ms;
+    state.counters["daemon_to_arrival_p50_ms"] = w->to_arrival_p50_ms;
+    state.counters["daemon_to_arrival_p99_ms"] = w->to_arrival_p99_ms;
+    state.counters["baseline_to_arrival_p99_ms"] = baseline->to_arrival_p99_ms;
     state.counters["sub_wait_over_1ms_share"] = w->sub_wait_over_1ms_share;
     state.counters["baseline_sub_wait_over_1ms_share"] = baseline->sub_wait_over_1ms_share;
     state.counters["baseline_imu_samples_per_s"] = baseline->imu_per_s;
