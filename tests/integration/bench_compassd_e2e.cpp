@@ -176,8 +176,9 @@ std::optional<Window> measure(Subscriber& sub, const std::string& host, int devi
     }
   }
   ArrivalStamps arrivals(sub.domain(), host);
-  // Polled while settling, as in the window: a backlog of the whole settle time taken at once takes
-  // this process a good part of a second, and every sample arriving meanwhile would count that wait.
+  // Polled while settling, as in the window: taking the backlog of the whole settle time at once
+  // keeps this process busy for a tenth of a second or more, and every sample arriving meanwhile
+  // would count that wait.
   for (const auto settled = std::chrono::steady_clock::now() + settle; std::chrono::steady_clock::now() < settled;) {
     sub.poll();
     for (auto& [id, v] : sub.imus) v.clear();
