@@ -101,7 +101,8 @@ std::uint64_t frames_lost(const Subscriber& sub, const std::string& host) {
 }
 
 // RAW_IMU samples of one host stamped as Cyclone delivers them to this process, between start()
-// and stop(): the listener runs on Cyclone's receive thread, so no poll of ours delays the stamp.
+// and stop(): the listener runs on the Cyclone thread that delivers the sample, so no poll of ours
+// delays the stamp.
 class ArrivalStamps {
  public:
   ArrivalStamps(const bridge::BridgeDomain& domain, const std::string& host) : prefix_(host + "/") {
