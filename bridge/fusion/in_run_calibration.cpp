@@ -285,15 +285,7 @@ InRunCalibration::Fit InRunCalibration::fit() const {
     return Eigen::Matrix<double, 5, 1>(ap.ldlt().solve(y));
   };
   auto rms = [&](const Eigen::Matrix<double, 5, 1>& x) {
-    double sum = 0;
-    for (const Sample& s : history_) {
-      const Eigen::Vector3d m(s.m[0], s.m[1], s.m[2]);
-      const Eigen::Vector3d up(s.up[0], s.up[1], s.up[2]);
-      const double en = m.dot(x.head<3>()) / b + x(3) - m.squaredNorm() / (2 * b);
-      const double ev = up.dot(m - x.head<3>()) - x(4);
-      sum += en * en + ev * ev;
-    }
-    return std::sqrt(sum / double(2 * count));
+    return misfit_of({x(0), x(1), x(2)}, x(3), x(4), b);
   };
   const double prior = (calibrated_ ? settings_.prior_sigma_calibrated : settings_.prior_sigma_uncalibrated) * b;
   // Noise first from a nearly unregularised solve, then the prior weighed against it.
@@ -319,6 +311,19 @@ InRunCalibration::Fit InRunCalibration::fit() const {
   return f;
 }
 
+double InRunCalibration::misfit_of(const Vec3d& h_ut, double c, double bz, double b) const {
+  const Eigen::Vector3d h(h_ut[0], h_ut[1], h_ut[2]);
+  double sum = 0;
+  for (const Sample& s : history_) {
+    const Eigen::Vector3d m(s.m[0], s.m[1], s.m[2]);
+    const Eigen::Vector3d up(s.up[0], s.up[1], s.up[2]);
+    const double en = m.dot(h) / b + c - m.squaredNorm() / (2 * b);
+    const double ev = up.dot(m - h) - bz;
+    sum += en * en + ev * ev;
+  }
+  return std::sqrt(sum / double(2 * history_.size()));
+}
+
 double InRunCalibration::misfit_with(const Vec3d& h_ut, double b) const {
   // With the hard iron given the two constants are plain means.
   const Eigen::Vector3d h(h_ut[0], h_ut[1], h_ut[2]);
@@ -330,17 +335,7 @@ double InRunCalibration::misfit_with(const Vec3d& h_ut, double b) const {
     bz += up.dot(m - h);
   }
   const double count = double(history_.size());
-  c /= count;
-  bz /= count;
-  double sum = 0;
-  for (const Sample& s : history_) {
-    const Eigen::Vector3d m(s.m[0], s.m[1], s.m[2]);
-    const Eigen::Vector3d up(s.up[0], s.up[1], s.up[2]);
-    const double en = m.dot(h) / b + c - m.squaredNorm() / (2 * b);
-    const double ev = up.dot(m - h) - bz;
-    sum += en * en + ev * ev;
-  }
-  return std::sqrt(sum / (2 * count));
+  return misfit_of(h_ut, c / count, bz / count, b);
 }
 
 double InRunCalibration::heading_sigma_rad(double horizontal_ut) const {

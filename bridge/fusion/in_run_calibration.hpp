@@ -13,9 +13,9 @@
 //    disturbance changes only the constants, never h: it is not learned as iron.
 //  - a step at rest: while the compass is still only the sensor's noise moves the field, so a
 //    magnet attached to a compass held still shows at a size no test while turning can tell from
-//    a stored calibration's residual. The heading is held, and a fit over the turns that follow
-//    which finds the same step (in the body frame) is learned; a world-fixed field placed near
-//    the compass is not, since the fit finds no change of iron.
+//    a stored calibration's residual. The heading is held, and the step (in the body frame) is
+//    learned once the turns that follow explain the field clearly better with it than without
+//    it; a world-fixed field placed near the compass is not, since it only moves the constants.
 // A spread that lasts (the iron changed) restarts the history, so the fit sees only the new iron.
 // The estimate never replaces the stored calibration: it is subtracted from the field the stored
 // calibration produced.
@@ -86,7 +86,9 @@ class InRunCalibration {
     double sigma_h_ut{0};   // largest 1-sigma of h across the body's mean horizontal plane
   };
   Fit fit() const;
-  // RMS misfit of the history (µT) with the hard iron h_ut and the best constants; b: the mean norm.
+  // RMS misfit of the history (µT) with the hard iron h_ut and the constants c (norm row) and bz
+  // (vertical row); b: the mean norm. misfit_with: the same with the best constants for h_ut.
+  double misfit_of(const Vec3d& h_ut, double c, double bz, double b) const;
   double misfit_with(const Vec3d& h_ut, double b) const;
   double residual_limit_ut() const {
     return calibrated_ ? settings_.residual_limit_calibrated_ut : settings_.residual_limit_ut;

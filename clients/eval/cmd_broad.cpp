@@ -1,5 +1,5 @@
 // compass-eval broad FILE.csv[.gz]... [--estimator host|device|thesis|thesis_static] [--in-run NAME=VALUE]...
-//                    [--accuracy NAME=VALUE]... [--trace-dir DIR] [--add-hard-iron=X,Y,Z]
+//                    [--accuracy NAME=VALUE]... [--trace-dir DIR] [--add-hard-iron=X,Y,Z [--hard-iron-window=T0,T1]]
 // Runs an estimator over BROAD trials (declination 0, identity calibration: BROAD's field is
 // calibrated and its y axis points to magnetic north) and prints one JSON line per trial, then
 // the mean. host = the host fusion as compassd runs it (the AHRS in double, in-run calibration,

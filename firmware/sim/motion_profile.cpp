@@ -167,10 +167,12 @@ MotionProfile::Slot MotionProfile::slot(std::uint32_t k) const {
   return {1.0, 0.0, false};
 }
 
+bool MotionProfile::endless() const {
+  return id_ == ProfileId::kRandom || id_ == ProfileId::kRestRandom || id_ == ProfileId::kFastBreaks;
+}
+
 double MotionProfile::cycle_s() const {
-  if (id_ == ProfileId::kStability60 || id_ == ProfileId::kRandom || id_ == ProfileId::kRestRandom ||
-      id_ == ProfileId::kFastBreaks)
-    return 0.0;
+  if (id_ == ProfileId::kStability60 || endless()) return 0.0;
   double total = 0;
   for (std::uint32_t k = 0; k < waypoint_count(); ++k) total += slot(k).hold_s + slot(k).move_s;
   return total;
@@ -213,8 +215,7 @@ MotionState MotionProfile::at(double t_s) const {
     }
   }
   const Slot s = slot(k);
-  const bool endless = id_ == ProfileId::kRandom || id_ == ProfileId::kRestRandom || id_ == ProfileId::kFastBreaks;
-  const std::uint32_t next = (endless || k + 1 < waypoint_count()) ? k + 1 : 0;
+  const std::uint32_t next = (endless() || k + 1 < waypoint_count()) ? k + 1 : 0;
   const Waypoint a = waypoint(k);
   MotionState out;
   out.position_index = k;

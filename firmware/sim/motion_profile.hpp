@@ -49,6 +49,8 @@ class MotionProfile {
   ProfileId id() const { return id_; }
   // Length of one pass through the profile (s); 0 for profiles that hold for ever.
   double cycle_s() const;
+  // Waypoints without end (random, restrandom, fastbreaks): never wraps round.
+  bool endless() const;
 
  private:
   struct Waypoint {
